@@ -1,0 +1,1 @@
+//! Safe binding to Ipopt's C interface.

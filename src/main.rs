@@ -1,0 +1,2 @@
+//! The `dmocc` command line.
+fn main() {}
