@@ -42,11 +42,6 @@ impl JointKind {
     pub fn constraints(&self) -> usize {
         6 - self.dofs()
     }
-
-    /// Whether absolute joint angles reparametrise the joint without singularity.
-    pub fn has_angles(&self) -> bool {
-        !matches!(self, JointKind::Spherical)
-    }
 }
 
 /// A joint between `parent` (None: the fixed base) and `child`.

@@ -6,6 +6,7 @@
 //! Lagrangian ([`discrete_lagrangian`]), the reduced forced discrete Euler-Lagrange
 //! equations and momenta ([`equations_of_motion`]) and forward simulation ([`simulate`]).
 pub mod body;
+pub mod body_point;
 pub mod constraints;
 pub mod discrete_lagrangian;
 pub mod equations_of_motion;
@@ -19,6 +20,7 @@ pub mod simulate;
 pub mod system;
 
 pub use body::RigidBody;
+pub use body_point::BodyPoint;
 pub use discrete_lagrangian::MidpointLagrangian;
 pub use equations_of_motion::{Neighbourhood, ReducedDynamics, ReducedTerm, TermDerivatives};
 pub use joint::{Joint, JointKind};

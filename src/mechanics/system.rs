@@ -273,12 +273,6 @@ impl MultibodySystem {
         self.joints.iter().map(|j| j.kind.dofs()).sum()
     }
 
-    /// Whether every joint has absolute angles (revolute, universal, fixed), so that the
-    /// nodal reparametrisation q = F(u) exists.
-    pub fn has_joint_angles(&self) -> bool {
-        self.joints.iter().all(|j| j.kind.has_angles())
-    }
-
     /// Diagonal of the constant mass matrix M (n entries).
     pub fn mass_diagonal(&self) -> Vec<f64> {
         self.bodies.iter().flat_map(|b| b.mass_diagonal()).collect()

@@ -1,1 +1,18 @@
-//! ocp layer.
+//! DMOCC: discrete mechanics and optimal control for constrained systems.
+//!
+//! The reduced discrete equations of motion of a multibody system are the equality
+//! constraints of a nonlinear program in the joint angles u_n and the joint torques tau_n;
+//! [`Transcription`] hands it to Ipopt with exact sparse first and second derivatives.
+pub mod criteria;
+pub mod index_finger;
+pub mod initial_guess;
+pub mod iterate;
+pub mod problem;
+pub mod transcription;
+pub mod variables;
+
+pub use criteria::{criterion_by_name, CostTerm, Criterion, CRITERION_NAMES, PAPER_CRITERIA};
+pub use iterate::Iterate;
+pub use problem::{InitialConfiguration, OptimalControlProblem, ProblemError, Target};
+pub use transcription::{ScalingFactors, Transcription};
+pub use variables::{Layout, Var};

@@ -1,0 +1,64 @@
+//! A point fixed on a body (a fingertip, a hand) and its exact derivatives.
+//!
+//! The position x = phi_k + X_I d_I^k is linear in q, so with q = F(u):
+//! dx/du = C DF(u) and d^2 (w . x)/du^2 = D^2F(u)[C^T w], with C the 3 x n selection.
+use super::body::BODY_COORDINATES;
+use super::kinematics::body_point;
+use super::nodal::NodalKinematics;
+use super::system::MultibodySystem;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+/// A point fixed on body `body`, given by its director coordinates X.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyPoint {
+    /// The body's index.
+    pub body: usize,
+    /// Director coordinates X of the point (x = phi + X_I d_I).
+    pub coordinates: Vector3<f64>,
+}
+
+impl BodyPoint {
+    /// The point given in body `body`'s geometry frame.
+    pub fn new(system: &MultibodySystem, body: usize, point: &Vector3<f64>) -> Self {
+        BodyPoint {
+            body,
+            coordinates: system.point_coordinates(body, point),
+        }
+    }
+
+    /// Position x(q) [m].
+    pub fn position(&self, q: &[f64]) -> Vector3<f64> {
+        body_point(q, self.body, &self.coordinates)
+    }
+
+    /// C^T w (n): the vector with C^T w . q = w . x(q).
+    pub fn transpose_times(&self, n: usize, w: &Vector3<f64>) -> DVector<f64> {
+        let mut out = DVector::zeros(n);
+        let o = BODY_COORDINATES * self.body;
+        for i in 0..3 {
+            out[o + i] = w[i];
+            for a in 0..3 {
+                out[o + 3 + 3 * a + i] = self.coordinates[a] * w[i];
+            }
+        }
+        out
+    }
+
+    /// dx/du = C DF(u) (3 x d).
+    pub fn jacobian(&self, node: &NodalKinematics) -> DMatrix<f64> {
+        let d = node.dofs();
+        let o = BODY_COORDINATES * self.body;
+        DMatrix::from_fn(3, d, |i, j| {
+            let mut v = node.jacobian[(o + i, j)];
+            for a in 0..3 {
+                v += self.coordinates[a] * node.jacobian[(o + 3 + 3 * a + i, j)];
+            }
+            v
+        })
+    }
+
+    /// d^2 (w . x)/du^2 = D^2F(u)[C^T w] (d x d).
+    pub fn hessian_contracted(&self, node: &NodalKinematics, w: &Vector3<f64>) -> DMatrix<f64> {
+        node.hessian_contracted(&self.transpose_times(node.q.len(), w))
+    }
+}

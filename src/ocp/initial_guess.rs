@@ -1,0 +1,108 @@
+//! Starting trajectories: an inverse-kinematics end posture, a smooth rest-to-rest
+//! interpolation, and static gravity compensation torques.
+use super::iterate::Iterate;
+use super::problem::{OptimalControlProblem, Target};
+use crate::mechanics::NodalKinematics;
+use nalgebra::{DMatrix, DVector};
+
+/// An end posture u_N within the joint bounds whose body point reaches the target,
+/// by damped least squares from `preferred` (min |x(u) - x*|^2 + eps |u - preferred|^2,
+/// projected onto the bounds). Returns the posture and its remaining distance [m].
+pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) -> (Vec<f64>, f64) {
+    let clamp = |u: &mut Vec<f64>| {
+        for (v, &(lo, hi)) in u.iter_mut().zip(&problem.joint_bounds) {
+            *v = v.clamp(lo, hi);
+        }
+    };
+    let mut u = preferred.to_vec();
+    clamp(&mut u);
+    match &problem.target {
+        Target::None => (u, 0.0),
+        Target::Configuration(target) => {
+            let mut t = target.clone();
+            clamp(&mut t);
+            (t, 0.0)
+        }
+        Target::Point { point, position } => {
+            let d = u.len();
+            let mut damping = 1e-3;
+            let mut err = f64::INFINITY;
+            for _ in 0..200 {
+                let node = NodalKinematics::new(&problem.system, &u);
+                let x = point.position(node.q.as_slice());
+                let r = DVector::from_column_slice((x - position).as_slice());
+                err = r.norm();
+                if err < 1e-14 {
+                    break;
+                }
+                let j = point.jacobian(&node);
+                let scale = j.norm_squared().max(1e-300);
+                let lhs = j.tr_mul(&j) + DMatrix::identity(d, d) * (damping * scale);
+                let step = lhs.lu().solve(&(-j.tr_mul(&r))).unwrap_or_else(|| DVector::zeros(d));
+                let mut trial: Vec<f64> = u.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+                clamp(&mut trial);
+                let node_t = NodalKinematics::new(&problem.system, &trial);
+                let err_t = (point.position(node_t.q.as_slice()) - position).norm();
+                if err_t < err {
+                    u = trial;
+                    damping = (damping * 0.3).max(1e-12);
+                } else {
+                    damping *= 10.0;
+                    if damping > 1e6 {
+                        break;
+                    }
+                }
+            }
+            (u, err)
+        }
+    }
+}
+
+/// The smooth rest-to-rest profile s(t) = 10 t^3 - 15 t^4 + 6 t^5 on [0, 1].
+pub fn smooth_step(t: f64) -> f64 {
+    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+}
+
+/// The trajectory u_n = u_0 + (u_N - u_0) s(n/N) with static torques
+/// tau_n = P^T(q(u_{n+1/2})) grad V + K (u_{n+1/2} - u_r) at the interval midpoints.
+pub fn interpolated(problem: &OptimalControlProblem, end: &[f64]) -> Iterate {
+    let n = problem.intervals;
+    let u0 = &problem.initial.u;
+    let u: Vec<Vec<f64>> = (0..=n)
+        .map(|k| {
+            let s = smooth_step(k as f64 / n as f64);
+            u0.iter().zip(end).map(|(a, b)| a + (b - a) * s).collect()
+        })
+        .collect();
+    let tau = (0..n)
+        .map(|k| {
+            let mid: Vec<f64> = u[k].iter().zip(&u[k + 1]).map(|(a, b)| 0.5 * (a + b)).collect();
+            let mut t = static_torque(problem, &mid);
+            for (i, ((lo, hi), v)) in problem.torque_bounds.iter().zip(t.iter_mut()).enumerate() {
+                let _ = i;
+                *v = v.clamp(*lo, *hi);
+            }
+            t
+        })
+        .collect();
+    Iterate::new(problem, u, tau)
+}
+
+/// The joint torques that hold the system still at u: P^T grad V + K (u - u_r).
+pub fn static_torque(problem: &OptimalControlProblem, u: &[f64]) -> Vec<f64> {
+    let node = NodalKinematics::new(&problem.system, u);
+    let grad = DVector::from_vec(problem.system.potential_gradient());
+    let mut t = node.jacobian.tr_mul(&grad);
+    if let Some(s) = problem.system.springs() {
+        for i in 0..t.len() {
+            t[i] += s.stiffness[i] * (u[i] - s.rest[i]);
+        }
+    }
+    t.as_slice().to_vec()
+}
+
+/// The default start: inverse kinematics from the initial configuration, interpolated.
+pub fn default_guess(problem: &OptimalControlProblem) -> Iterate {
+    let (end, _) = inverse_kinematics(problem, &problem.initial.u);
+    interpolated(problem, &end)
+}

@@ -1,0 +1,141 @@
+//! The discrete optimal control problem of a multibody system, independent of any solver.
+use super::criteria::Criterion;
+use crate::mechanics::{BodyPoint, MultibodySystem};
+use nalgebra::Vector3;
+use thiserror::Error;
+
+/// Where the motion must end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Target {
+    /// No final condition on the configuration.
+    None,
+    /// A body point must reach `position` at t_N: x(u_N) = position.
+    Point {
+        /// The point (a fingertip).
+        point: BodyPoint,
+        /// Where it must be [m].
+        position: Vector3<f64>,
+    },
+    /// The final configuration u_N is given.
+    Configuration(Vec<f64>),
+}
+
+/// The initial configuration: fixed, or free within the joint bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialConfiguration {
+    /// u_0 [rad] (the start value when free).
+    pub u: Vec<f64>,
+    /// Whether u_0 is an optimisation variable (within the joint bounds).
+    pub free: bool,
+}
+
+/// A DMOCC problem: the system, the time grid, boundary conditions, bounds and criterion.
+#[derive(Clone, Debug)]
+pub struct OptimalControlProblem {
+    /// The multibody system.
+    pub system: MultibodySystem,
+    /// Final time T [s] (start at 0).
+    pub duration: f64,
+    /// Number N of time intervals; dt = T / N.
+    pub intervals: usize,
+    /// u_0.
+    pub initial: InitialConfiguration,
+    /// The left momentum pi_0 at t_0 (zeros: starts at rest). None leaves it free.
+    pub initial_momentum: Option<Vec<f64>>,
+    /// The right momentum pi_N at t_N (zeros: ends at rest). None leaves it free.
+    pub final_momentum: Option<Vec<f64>>,
+    /// Final condition.
+    pub target: Target,
+    /// Joint-angle bounds [rad], one (lower, upper) per degree of freedom, at every node.
+    pub joint_bounds: Vec<(f64, f64)>,
+    /// Joint-torque bounds [N m], one (lower, upper) per degree of freedom.
+    pub torque_bounds: Vec<(f64, f64)>,
+    /// What to minimise.
+    pub criterion: Criterion,
+}
+
+/// Why a problem is not well formed.
+#[derive(Debug, Error, PartialEq)]
+pub enum ProblemError {
+    /// A dimension does not match the system's degrees of freedom.
+    #[error("{what} has {got} entries, the system has {dofs} degrees of freedom")]
+    Dimension {
+        /// Which field.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// Degrees of freedom.
+        dofs: usize,
+    },
+    /// A number is out of range.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl OptimalControlProblem {
+    /// Time step dt = T / N.
+    pub fn dt(&self) -> f64 {
+        self.duration / self.intervals as f64
+    }
+
+    /// Degrees of freedom d.
+    pub fn dofs(&self) -> usize {
+        self.system.dofs()
+    }
+
+    /// Checks dimensions and ranges.
+    pub fn validate(&self) -> Result<(), ProblemError> {
+        let d = self.dofs();
+        let dim = |what, got: usize| {
+            if got == d {
+                Ok(())
+            } else {
+                Err(ProblemError::Dimension { what, got, dofs: d })
+            }
+        };
+        dim("initial.u", self.initial.u.len())?;
+        dim("joint_bounds", self.joint_bounds.len())?;
+        dim("torque_bounds", self.torque_bounds.len())?;
+        if let Some(p) = &self.initial_momentum {
+            dim("initial_momentum", p.len())?;
+        }
+        if let Some(p) = &self.final_momentum {
+            dim("final_momentum", p.len())?;
+        }
+        if let Target::Configuration(u) = &self.target {
+            dim("target configuration", u.len())?;
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(ProblemError::Invalid(format!(
+                "duration T must be positive and finite, got {}",
+                self.duration
+            )));
+        }
+        if self.intervals < 4 {
+            return Err(ProblemError::Invalid(format!(
+                "N must be at least 4, got {}",
+                self.intervals
+            )));
+        }
+        for (what, bounds) in [("joint", &self.joint_bounds), ("torque", &self.torque_bounds)] {
+            for (i, &(lo, hi)) in bounds.iter().enumerate() {
+                if lo.is_nan() || hi.is_nan() || lo > hi {
+                    return Err(ProblemError::Invalid(format!(
+                        "{what} bounds of degree of freedom {i}: lower {lo} > upper {hi}"
+                    )));
+                }
+            }
+        }
+        for (i, (&u, &(lo, hi))) in self.initial.u.iter().zip(&self.joint_bounds).enumerate() {
+            if !(u.is_finite() && lo <= u && u <= hi) {
+                return Err(ProblemError::Invalid(format!(
+                    "initial angle {i} = {u} lies outside its bounds [{lo}, {hi}]"
+                )));
+            }
+        }
+        if self.criterion.terms.is_empty() {
+            return Err(ProblemError::Invalid("the criterion has no terms".into()));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,632 @@
+//! The DMOCC transcription: an [`OptimalControlProblem`] as a sparse Ipopt NLP.
+//!
+//! Variables: u_n (n = 1..N, and u_0 when free) and tau_n (n = 0..N-1).
+//! Constraints, in this order:
+//! 1. the reduced DEL at n = 1..N-1 (d rows each);
+//! 2. the left momentum at t_0, pi_0 = given (d rows), when given;
+//! 3. the right momentum at t_N, pi_N = given (d rows), when given;
+//! 4. the final condition: the body point x(u_N) = target (its components that depend on
+//!    u; a structurally zero component is checked once and never handed to Ipopt), or
+//!    u_N = given.
+//!
+//! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
+//! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
+//! only (to three on either side for the jerk criteria), so their cost grows linearly in N.
+use super::criteria::Context;
+use super::iterate::{momentum_term, Iterate};
+use super::problem::{OptimalControlProblem, ProblemError, Target};
+use super::variables::{
+    add_u_block, DenseGradient, HessianPattern, HessianSink, HessianValues, Layout, Var,
+};
+use crate::ipopt::{Problem, Scaling};
+use crate::mechanics::{BodyPoint, ReducedDynamics, ReducedTerm};
+use nalgebra::{DVector, Vector3};
+use std::collections::HashMap;
+
+/// A group of d constraint rows given by a reduced term at a node.
+#[derive(Clone, Debug)]
+struct DynamicsRows {
+    node: usize,
+    term: ReducedTerm,
+    rhs: Vec<f64>,
+    first_row: usize,
+}
+
+/// The final condition's rows.
+#[derive(Clone, Debug)]
+enum FinalRows {
+    None,
+    Point {
+        point: BodyPoint,
+        position: Vector3<f64>,
+        components: Vec<usize>,
+        first_row: usize,
+    },
+    Configuration {
+        u: Vec<f64>,
+        first_row: usize,
+    },
+}
+
+/// How the NLP is scaled (spec section 3a).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalingFactors {
+    /// Objective factor (1 / |J(x_0)|).
+    pub objective: f64,
+    /// Factor of the DEL and momentum rows, 1/(dt tau_ref).
+    pub dynamics: f64,
+    /// Factor of the target rows, 1/|target| (per metre).
+    pub target: f64,
+    /// tau_ref: the largest static gravity torque at u_0 [N m].
+    pub reference_torque: f64,
+}
+
+/// The DMOCC NLP of a problem, from a starting trajectory.
+pub struct Transcription {
+    problem: OptimalControlProblem,
+    dynamics: ReducedDynamics,
+    layout: Layout,
+    dynamics_rows: Vec<DynamicsRows>,
+    final_rows: FinalRows,
+    constraint_count: usize,
+    jacobian_structure: Vec<(usize, usize)>,
+    hessian_structure: Vec<(usize, usize)>,
+    hessian_index: HashMap<(usize, usize), usize>,
+    start: Vec<f64>,
+    scaling: ScalingFactors,
+    use_scaling: bool,
+    cache: Option<(Vec<f64>, Iterate)>,
+}
+
+impl Transcription {
+    /// Transcribes `problem`, starting from the trajectory `start` (u_0..u_N, tau_0..tau_{N-1}).
+    pub fn new(problem: OptimalControlProblem, start: &Iterate) -> Result<Self, ProblemError> {
+        problem.validate()?;
+        let d = problem.dofs();
+        let n = problem.intervals;
+        if start.u.len() != n + 1 || start.tau.len() != n {
+            return Err(ProblemError::Invalid(format!(
+                "the starting trajectory has {} nodes and {} intervals, the problem {} and {n}",
+                start.u.len(),
+                start.tau.len(),
+                n + 1
+            )));
+        }
+        let dt = problem.dt();
+        let dynamics = ReducedDynamics::new(&problem.system);
+        let layout = Layout {
+            dofs: d,
+            intervals: n,
+            initial_free: problem.initial.free,
+        };
+        let mut rows = Vec::new();
+        let mut row = 0;
+        for k in 1..n {
+            rows.push(DynamicsRows {
+                node: k,
+                term: ReducedTerm::discrete_euler_lagrange(dt),
+                rhs: vec![0.0; d],
+                first_row: row,
+            });
+            row += d;
+        }
+        if let Some(p) = &problem.initial_momentum {
+            rows.push(DynamicsRows {
+                node: 0,
+                term: momentum_term(0, dt),
+                rhs: p.clone(),
+                first_row: row,
+            });
+            row += d;
+        }
+        if let Some(p) = &problem.final_momentum {
+            rows.push(DynamicsRows {
+                node: n,
+                term: momentum_term(n, dt),
+                rhs: p.clone(),
+                first_row: row,
+            });
+            row += d;
+        }
+        let final_rows = match &problem.target {
+            Target::None => FinalRows::None,
+            Target::Configuration(u) => {
+                let f = FinalRows::Configuration {
+                    u: u.clone(),
+                    first_row: row,
+                };
+                row += d;
+                f
+            }
+            Target::Point { point, position } => {
+                let components = moving_components(&problem, point, position)?;
+                let f = FinalRows::Point {
+                    point: point.clone(),
+                    position: *position,
+                    components: components.clone(),
+                    first_row: row,
+                };
+                row += components.len();
+                f
+            }
+        };
+        let mut t = Transcription {
+            scaling: ScalingFactors {
+                objective: 1.0,
+                dynamics: 1.0,
+                target: 1.0,
+                reference_torque: 1.0,
+            },
+            problem,
+            dynamics,
+            layout,
+            dynamics_rows: rows,
+            final_rows,
+            constraint_count: row,
+            jacobian_structure: Vec::new(),
+            hessian_structure: Vec::new(),
+            hessian_index: HashMap::new(),
+            start: Vec::new(),
+            use_scaling: true,
+            cache: None,
+        };
+        let mut x0 = vec![0.0; t.layout.len()];
+        start.to_x(&t.layout, &mut x0);
+        t.start = x0;
+        // Sparsity from one structural pass at the start (entries are emitted whatever
+        // their values).
+        let mut jac = Vec::new();
+        t.emit_jacobian(start, &mut |r, var, _| {
+            if let Some(c) = t.layout.index(var) {
+                jac.push((r, c));
+            }
+        });
+        t.jacobian_structure = jac;
+        let mut pattern = HessianPattern::new(&t.layout);
+        t.add_hessian(start, 1.0, &vec![1.0; t.constraint_count], &mut pattern);
+        t.hessian_structure = pattern.entries;
+        t.hessian_index = pattern.index;
+        t.scaling = t.automatic_scaling(start);
+        Ok(t)
+    }
+
+    /// Turns the automatic scaling off (for derivative checks in unscaled units).
+    pub fn without_scaling(mut self) -> Self {
+        self.use_scaling = false;
+        self
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &OptimalControlProblem {
+        &self.problem
+    }
+
+    /// The variable layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The scaling factors in use.
+    pub fn scaling_factors(&self) -> &ScalingFactors {
+        &self.scaling
+    }
+
+    /// M, grad V, springs.
+    pub fn dynamics(&self) -> &ReducedDynamics {
+        &self.dynamics
+    }
+
+    /// The criteria's context.
+    pub fn context(&self) -> Context<'_> {
+        Context {
+            system: &self.problem.system,
+            dynamics: &self.dynamics,
+        }
+    }
+
+    /// The trajectory at x.
+    pub fn iterate(&self, x: &[f64]) -> Iterate {
+        Iterate::from_x(&self.problem, &self.layout, x)
+    }
+
+    /// The final-condition components handed to Ipopt (0 = x, 1 = y, 2 = z), for a point
+    /// target.
+    pub fn target_components(&self) -> Vec<usize> {
+        match &self.final_rows {
+            FinalRows::Point { components, .. } => components.clone(),
+            _ => Vec::new(),
+        }
+    }
+
+    fn automatic_scaling(&self, start: &Iterate) -> ScalingFactors {
+        let node0 = &start.nodes[0];
+        let static_torque = node0.jacobian.tr_mul(&self.dynamics.potential_gradient);
+        let mut tau_ref = static_torque.amax();
+        if tau_ref <= 1e-12 {
+            tau_ref = self
+                .problem
+                .torque_bounds
+                .iter()
+                .map(|&(lo, hi)| lo.abs().max(hi.abs()))
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .fold(0.0, f64::max);
+            if tau_ref <= 0.0 {
+                tau_ref = 1.0;
+            }
+        }
+        let f0 = self.problem.criterion.value(&self.context(), start).abs();
+        let target = match &self.final_rows {
+            FinalRows::Point { position, .. } => 1.0 / position.norm().max(1e-2),
+            _ => 1.0,
+        };
+        ScalingFactors {
+            objective: if f0.is_finite() && f0 > 1e-300 { 1.0 / f0 } else { 1.0 },
+            dynamics: 1.0 / (self.problem.dt() * tau_ref),
+            target,
+            reference_torque: tau_ref,
+        }
+    }
+
+    /// Residuals of every constraint row at the iterate (g(x) - rhs), unscaled.
+    pub fn constraint_residuals(&self, it: &Iterate) -> Vec<f64> {
+        let mut g = vec![0.0; self.constraint_count];
+        for rows in &self.dynamics_rows {
+            let e = self.dynamics.evaluate(&rows.term, &it.around(rows.node, &rows.term));
+            for i in 0..e.value.len() {
+                g[rows.first_row + i] = e.value[i] - rows.rhs[i];
+            }
+        }
+        match &self.final_rows {
+            FinalRows::None => {}
+            FinalRows::Configuration { u, first_row } => {
+                for i in 0..u.len() {
+                    g[first_row + i] = it.u[self.layout.intervals][i] - u[i];
+                }
+            }
+            FinalRows::Point {
+                point,
+                position,
+                components,
+                first_row,
+            } => {
+                let x = point.position(it.nodes[self.layout.intervals].q.as_slice());
+                for (r, &c) in components.iter().enumerate() {
+                    g[first_row + r] = x[c] - position[c];
+                }
+            }
+        }
+        g
+    }
+
+    /// Which rows are the DEL rows, momentum rows and final rows: (first row, count, kind).
+    pub fn row_groups(&self) -> Vec<(usize, usize, &'static str)> {
+        let d = self.layout.dofs;
+        let mut out: Vec<(usize, usize, &'static str)> = self
+            .dynamics_rows
+            .iter()
+            .map(|r| {
+                let kind = if r.term == ReducedTerm::discrete_euler_lagrange(self.problem.dt()) {
+                    "del"
+                } else if r.node == 0 {
+                    "initial_momentum"
+                } else {
+                    "final_momentum"
+                };
+                (r.first_row, d, kind)
+            })
+            .collect();
+        match &self.final_rows {
+            FinalRows::None => {}
+            FinalRows::Configuration { first_row, .. } => out.push((*first_row, d, "target")),
+            FinalRows::Point {
+                components,
+                first_row,
+                ..
+            } => out.push((*first_row, components.len(), "target")),
+        }
+        out
+    }
+
+    fn row_scale(&self, row: usize) -> f64 {
+        if !self.use_scaling {
+            return 1.0;
+        }
+        match &self.final_rows {
+            FinalRows::Point { first_row, .. } if row >= *first_row => self.scaling.target,
+            FinalRows::Configuration { first_row, .. } if row >= *first_row => 1.0,
+            _ => self.scaling.dynamics,
+        }
+    }
+
+    /// Emits (row, variable, value) of every Jacobian entry in a fixed order.
+    fn emit_jacobian(&self, it: &Iterate, emit: &mut dyn FnMut(usize, Var, f64)) {
+        let n = self.layout.intervals;
+        for rows in &self.dynamics_rows {
+            let e = self.dynamics.evaluate(&rows.term, &it.around(rows.node, &rows.term));
+            let d = e.value.len();
+            for (z, block) in &e.du {
+                let m = (rows.node as isize + z) as usize;
+                for i in 0..d {
+                    for j in 0..d {
+                        emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
+                    }
+                }
+            }
+            for &(z, b) in &e.dtau {
+                let m = (rows.node as isize + z) as usize;
+                for i in 0..d {
+                    emit(rows.first_row + i, Var::Tau(m, i), b);
+                }
+            }
+        }
+        match &self.final_rows {
+            FinalRows::None => {}
+            FinalRows::Configuration { u, first_row } => {
+                for i in 0..u.len() {
+                    emit(first_row + i, Var::U(n, i), 1.0);
+                }
+            }
+            FinalRows::Point {
+                point,
+                components,
+                first_row,
+                ..
+            } => {
+                let jac = point.jacobian(&it.nodes[n]);
+                for (r, &c) in components.iter().enumerate() {
+                    for j in 0..jac.ncols() {
+                        emit(first_row + r, Var::U(n, j), jac[(c, j)]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
+    fn add_hessian(
+        &self,
+        it: &Iterate,
+        sigma: f64,
+        lambda: &[f64],
+        sink: &mut dyn HessianSink,
+    ) {
+        let ctx = self.context();
+        struct Scaled<'s> {
+            inner: &'s mut dyn HessianSink,
+            factor: f64,
+        }
+        impl HessianSink for Scaled<'_> {
+            fn add(&mut self, a: Var, b: Var, value: f64) {
+                self.inner.add(a, b, self.factor * value);
+            }
+        }
+        for (w, term) in &self.problem.criterion.terms {
+            let mut scaled = Scaled {
+                inner: sink,
+                factor: sigma * w,
+            };
+            term.hessian(&ctx, it, &mut scaled);
+        }
+        for rows in &self.dynamics_rows {
+            let d = self.layout.dofs;
+            let mu = DVector::from_column_slice(&lambda[rows.first_row..rows.first_row + d]);
+            let at = it.around(rows.node, &rows.term);
+            for ((z1, z2), block) in self.dynamics.hessian(&self.problem.system, &rows.term, &at, &mu) {
+                let n1 = (rows.node as isize + z1) as usize;
+                let n2 = (rows.node as isize + z2) as usize;
+                add_u_block(sink, n1, n2, &block, 1.0);
+            }
+        }
+        if let FinalRows::Point {
+            point,
+            components,
+            first_row,
+            ..
+        } = &self.final_rows
+        {
+            let n = self.layout.intervals;
+            let mut w = Vector3::zeros();
+            for (r, &c) in components.iter().enumerate() {
+                w[c] = lambda[first_row + r];
+            }
+            let block = point.hessian_contracted(&it.nodes[n], &w);
+            add_u_block(sink, n, n, &block, 1.0);
+        }
+    }
+
+    fn cached(&mut self, x: &[f64]) -> &Iterate {
+        let fresh = match &self.cache {
+            Some((cx, _)) => cx.as_slice() != x,
+            None => true,
+        };
+        if fresh {
+            let it = self.iterate(x);
+            self.cache = Some((x.to_vec(), it));
+        }
+        &self.cache.as_ref().expect("filled above").1
+    }
+}
+
+/// The components of a point target that depend on u (sampled at the start, at u = 0 and
+/// at seeded random configurations within the bounds); a component that never moves must
+/// already sit at its target.
+fn moving_components(
+    problem: &OptimalControlProblem,
+    point: &BodyPoint,
+    position: &Vector3<f64>,
+) -> Result<Vec<usize>, ProblemError> {
+    use crate::mechanics::NodalKinematics;
+    let d = problem.dofs();
+    let mut samples = vec![problem.initial.u.clone()];
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    for _ in 0..8 {
+        samples.push(
+            problem
+                .joint_bounds
+                .iter()
+                .map(|&(lo, hi)| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    let r = (state >> 11) as f64 / (1u64 << 53) as f64;
+                    let (lo, hi) = (lo.max(-3.0), hi.min(3.0));
+                    lo + r * (hi - lo)
+                })
+                .collect(),
+        );
+    }
+    let mut moving = [false; 3];
+    let mut first: Option<Vector3<f64>> = None;
+    for u in &samples {
+        debug_assert_eq!(u.len(), d);
+        let node = NodalKinematics::new(&problem.system, u);
+        let x = point.position(node.q.as_slice());
+        let jac = point.jacobian(&node);
+        for c in 0..3 {
+            let changes = first.map(|f| (f[c] - x[c]).abs() > 1e-14).unwrap_or(false);
+            if changes || jac.row(c).amax() > 1e-14 {
+                moving[c] = true;
+            }
+        }
+        first.get_or_insert(x);
+    }
+    let x = first.expect("at least one sample");
+    let mut kept = Vec::new();
+    for c in 0..3 {
+        if moving[c] {
+            kept.push(c);
+        } else if (x[c] - position[c]).abs() > 1e-12 {
+            return Err(ProblemError::Invalid(format!(
+                "target component {} = {} cannot be reached: the point's {} coordinate is {} for every configuration",
+                ["x", "y", "z"][c],
+                position[c],
+                ["x", "y", "z"][c],
+                x[c]
+            )));
+        }
+    }
+    Ok(kept)
+}
+
+impl Problem for Transcription {
+    fn num_variables(&self) -> usize {
+        self.layout.len()
+    }
+
+    fn num_constraints(&self) -> usize {
+        self.constraint_count
+    }
+
+    fn variable_bounds(&self, x_l: &mut [f64], x_u: &mut [f64]) {
+        for n in 0..=self.layout.intervals {
+            for (i, &(lo, hi)) in self.problem.joint_bounds.iter().enumerate() {
+                if let Some(j) = self.layout.index(Var::U(n, i)) {
+                    x_l[j] = lo;
+                    x_u[j] = hi;
+                }
+            }
+        }
+        for n in 0..self.layout.intervals {
+            for (i, &(lo, hi)) in self.problem.torque_bounds.iter().enumerate() {
+                let j = self.layout.index(Var::Tau(n, i)).expect("torques are variables");
+                x_l[j] = lo;
+                x_u[j] = hi;
+            }
+        }
+    }
+
+    fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
+        g_l.fill(0.0);
+        g_u.fill(0.0);
+    }
+
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.start);
+    }
+
+    fn objective(&mut self, x: &[f64], _new_x: bool) -> Option<f64> {
+        self.cached(x);
+        let it = &self.cache.as_ref()?.1;
+        Some(self.problem.criterion.value(&self.context(), it))
+    }
+
+    fn objective_gradient(&mut self, x: &[f64], _new_x: bool, grad: &mut [f64]) -> bool {
+        self.cached(x);
+        let it = &self.cache.as_ref().expect("cached").1;
+        grad.fill(0.0);
+        let ctx = self.context();
+        for (w, term) in &self.problem.criterion.terms {
+            let mut sink = DenseGradient {
+                layout: &self.layout,
+                values: grad,
+                scale: *w,
+            };
+            term.gradient(&ctx, it, &mut sink);
+        }
+        true
+    }
+
+    fn constraints(&mut self, x: &[f64], _new_x: bool, g: &mut [f64]) -> bool {
+        self.cached(x);
+        let it = &self.cache.as_ref().expect("cached").1;
+        let r = self.constraint_residuals(it);
+        for (i, v) in r.iter().enumerate() {
+            g[i] = *v;
+        }
+        true
+    }
+
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.jacobian_structure.clone()
+    }
+
+    fn jacobian_values(&mut self, x: &[f64], _new_x: bool, values: &mut [f64]) -> bool {
+        self.cached(x);
+        let it = &self.cache.as_ref().expect("cached").1;
+        let mut k = 0;
+        let layout = &self.layout;
+        self.emit_jacobian(it, &mut |_, var, v| {
+            if layout.index(var).is_some() {
+                values[k] = v;
+                k += 1;
+            }
+        });
+        k == values.len()
+    }
+
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hessian_structure.clone()
+    }
+
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        _new_x: bool,
+        obj_factor: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> bool {
+        self.cached(x);
+        let it = &self.cache.as_ref().expect("cached").1;
+        values.fill(0.0);
+        let mut sink = HessianValues {
+            layout: &self.layout,
+            index: &self.hessian_index,
+            values,
+            scale: 1.0,
+        };
+        self.add_hessian(it, obj_factor, lambda, &mut sink);
+        true
+    }
+
+    fn scaling(&self) -> Option<Scaling> {
+        if !self.use_scaling {
+            return None;
+        }
+        Some(Scaling {
+            objective: self.scaling.objective,
+            variables: None,
+            constraints: Some((0..self.constraint_count).map(|r| self.row_scale(r)).collect()),
+        })
+    }
+}
