@@ -124,7 +124,10 @@ fn smoke_test(lib: &pkg_config::Library, out_dir: &Path) {
     let exe = out_dir.join("ipopt_smoke");
     let compiler = match build.try_get_compiler() {
         Ok(c) => c,
-        Err(e) => fail("no C compiler found for the Ipopt smoke test.", &e.to_string()),
+        Err(e) => fail(
+            "no C compiler found for the Ipopt smoke test.",
+            &e.to_string(),
+        ),
     };
     let mut link = compiler.to_command();
     link.args(&objects).arg("-o").arg(&exe);

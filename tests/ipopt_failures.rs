@@ -120,7 +120,14 @@ impl Problem for Rosen {
             _ => vec![(0, 0), (1, 0), (1, 1)],
         }
     }
-    fn hessian_values(&mut self, x: &[f64], _new_x: bool, s: f64, _l: &[f64], h: &mut [f64]) -> bool {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        _new_x: bool,
+        s: f64,
+        _l: &[f64],
+        h: &mut [f64],
+    ) -> bool {
         h[0] = s * (1200.0 * x[0] * x[0] - 400.0 * x[1] + 2.0);
         h[1] = s * (-400.0 * x[0]);
         h[2] = s * 200.0;
@@ -181,7 +188,14 @@ impl Problem for Infeasible {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         vec![(0, 0)]
     }
-    fn hessian_values(&mut self, _x: &[f64], _new_x: bool, _s: f64, l: &[f64], h: &mut [f64]) -> bool {
+    fn hessian_values(
+        &mut self,
+        _x: &[f64],
+        _new_x: bool,
+        _s: f64,
+        l: &[f64],
+        h: &mut [f64],
+    ) -> bool {
         h[0] = 2.0 * l[0];
         true
     }
@@ -217,7 +231,13 @@ fn panicking_objective_becomes_callback_panicked() {
     let err = Solver::default()
         .solve(&mut Rosen::new(Fault::PanicInObjective(1)))
         .unwrap_err();
-    assert!(matches!(err, Error::CallbackPanicked { callback: "objective", .. }));
+    assert!(matches!(
+        err,
+        Error::CallbackPanicked {
+            callback: "objective",
+            ..
+        }
+    ));
     let err = Solver::default()
         .solve(&mut Rosen::new(Fault::PanicInJacobian))
         .unwrap_err();
@@ -263,7 +283,9 @@ fn cancel_from_intermediate_callback_at_iteration_3() {
     assert_eq!(iters, vec![0, 1, 2, 3]);
     // The returned point is the iterate of iteration 3.
     assert!((sol.objective - sol.history[3].objective).abs() < 1e-12);
-    assert!(sol.history[1..].iter().all(|r| r.alpha_pr > 0.0 && r.mu > 0.0));
+    assert!(sol.history[1..]
+        .iter()
+        .all(|r| r.alpha_pr > 0.0 && r.mu > 0.0));
 }
 
 #[test]
@@ -288,7 +310,9 @@ fn panicking_intermediate_callback_becomes_error() {
 #[test]
 fn rejected_options_are_errors() {
     let unknown = Settings::default().with_option("no_such_option", 1);
-    let err = Solver::new(unknown).solve(&mut Rosen::new(Fault::None)).unwrap_err();
+    let err = Solver::new(unknown)
+        .solve(&mut Rosen::new(Fault::None))
+        .unwrap_err();
     assert_eq!(
         err,
         Error::InvalidOption {
@@ -298,17 +322,27 @@ fn rejected_options_are_errors() {
     );
 
     let bad_value = Settings::default().with_option("mu_strategy", "foo");
-    let err = Solver::new(bad_value).solve(&mut Rosen::new(Fault::None)).unwrap_err();
+    let err = Solver::new(bad_value)
+        .solve(&mut Rosen::new(Fault::None))
+        .unwrap_err();
     assert!(
         matches!(&err, Error::InvalidOption { name, value } if name == "mu_strategy" && value.contains("foo")),
         "{err:?}"
     );
 
     // Out of range (tol must be > 0) and wrong type (max_iter is an integer option).
-    for (name, value) in [("tol", OptionValue::Num(-1.0)), ("max_iter", OptionValue::Num(3.5))] {
+    for (name, value) in [
+        ("tol", OptionValue::Num(-1.0)),
+        ("max_iter", OptionValue::Num(3.5)),
+    ] {
         let s = Settings::default().with_option(name, value);
-        let err = Solver::new(s).solve(&mut Rosen::new(Fault::None)).unwrap_err();
-        assert!(matches!(&err, Error::InvalidOption { name: n, .. } if n == name), "{err:?}");
+        let err = Solver::new(s)
+            .solve(&mut Rosen::new(Fault::None))
+            .unwrap_err();
+        assert!(
+            matches!(&err, Error::InvalidOption { name: n, .. } if n == name),
+            "{err:?}"
+        );
     }
 
     // An output file in a directory that does not exist.
@@ -316,7 +350,9 @@ fn rejected_options_are_errors() {
         output_file: Some("/nonexistent-dir/ipopt.out".into()),
         ..Settings::default()
     };
-    let err = Solver::new(s).solve(&mut Rosen::new(Fault::None)).unwrap_err();
+    let err = Solver::new(s)
+        .solve(&mut Rosen::new(Fault::None))
+        .unwrap_err();
     assert!(matches!(err, Error::OutputFile { .. }), "{err:?}");
 }
 
@@ -404,6 +440,9 @@ fn invalid_problem_data_is_rejected_before_the_c_call() {
     let err = Solver::default()
         .solve(&mut Rosen::new(Fault::NanConstraintBound))
         .unwrap_err();
-    assert!(matches!(err, Error::InvalidConstraintBounds { index: 0, .. }), "{err:?}");
+    assert!(
+        matches!(err, Error::InvalidConstraintBounds { index: 0, .. }),
+        "{err:?}"
+    );
     assert!(err.to_string().contains("constraint 0"));
 }

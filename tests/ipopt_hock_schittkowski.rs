@@ -298,7 +298,8 @@ fn hs_problems_pass_the_derivative_checker() {
         (hs40(), vec![0.3, -0.2, 0.5]),
     ] {
         let x = p.x0.clone();
-        let report = check_derivatives(&mut p, &x, &lambda, 1.5, &CheckSettings::default()).unwrap();
+        let report =
+            check_derivatives(&mut p, &x, &lambda, 1.5, &CheckSettings::default()).unwrap();
         assert!(report.is_ok(), "{report}");
     }
 }

@@ -145,7 +145,13 @@ impl Problem for Hs071 {
         let kept: Vec<f64> = Hs071::full_hessian(x, obj_factor, lambda)
             .into_iter()
             .filter(|&(rc, _)| Some(rc) != self.hessian_missing)
-            .map(|(rc, v)| if Some(rc) == self.hessian_error { v + 1.0 } else { v })
+            .map(|(rc, v)| {
+                if Some(rc) == self.hessian_error {
+                    v + 1.0
+                } else {
+                    v
+                }
+            })
             .collect();
         values.copy_from_slice(&kept);
         true
@@ -192,9 +198,8 @@ fn hs071_solves_to_published_optimum() {
     for ((r, c), v) in Hs071::full_jacobian(&x) {
         residual[c] += sol.lambda[r] * v;
     }
-    for j in 0..4 {
-        residual[j] += -sol.z_l[j] + sol.z_u[j];
-        assert_abs_diff_eq!(residual[j], 0.0, epsilon = 1e-6);
+    for (j, r) in residual.iter().enumerate() {
+        assert_abs_diff_eq!(r - sol.z_l[j] + sol.z_u[j], 0.0, epsilon = 1e-6);
     }
     // x1 sits at its lower bound 1: its multiplier is positive (~1.0879).
     assert!(sol.z_l[0] > 1.0, "z_l = {:?}", sol.z_l);
@@ -204,7 +209,11 @@ fn hs071_solves_to_published_optimum() {
     assert!(sol.iterations > 3 && sol.iterations < 50);
     assert_eq!(sol.history.len(), sol.iterations + 1);
     assert_eq!(sol.history[0].iteration, 0);
-    assert_abs_diff_eq!(sol.history.last().unwrap().objective, sol.objective, epsilon = 1e-9);
+    assert_abs_diff_eq!(
+        sol.history.last().unwrap().objective,
+        sol.objective,
+        epsilon = 1e-9
+    );
 }
 
 #[test]
@@ -273,10 +282,6 @@ fn hs071_warm_start_converges_fast() {
         .with_option("warm_start_bound_push", 1e-9)
         .with_option("warm_start_mult_bound_push", 1e-9)
         .with_option("mu_init", 1e-9);
-    let mut warm_problem = Hs071 {
-        warm: Some((cold.lambda.clone(), cold.z_l.clone(), cold.z_u.clone())),
-        ..Hs071::default()
-    };
     // Start from the optimum itself.
     struct FromOptimum(Hs071, Vec<f64>);
     impl Problem for FromOptimum {
@@ -320,7 +325,10 @@ fn hs071_warm_start_converges_fast() {
             self.0.hessian_values(x, n, s, l, v)
         }
     }
-    warm_problem.warm = Some((cold.lambda.clone(), cold.z_l.clone(), cold.z_u.clone()));
+    let warm_problem = Hs071 {
+        warm: Some((cold.lambda.clone(), cold.z_l.clone(), cold.z_u.clone())),
+        ..Hs071::default()
+    };
     let mut p = FromOptimum(warm_problem, cold.x.clone());
     let warm = Solver::new(settings).solve(&mut p).unwrap();
     assert!(warm.status.is_success(), "{}", warm.status);
@@ -367,7 +375,8 @@ fn derivative_checker_passes_on_hs071() {
         assert!(report.missing.is_empty());
     }
     // sigma = 0 (constraint curvature only) passes too.
-    let report = check_derivatives(&mut Hs071::default(), &X_STAR, &[2.0, -3.0], 0.0, &settings).unwrap();
+    let report =
+        check_derivatives(&mut Hs071::default(), &X_STAR, &[2.0, -3.0], 0.0, &settings).unwrap();
     assert!(report.is_ok(), "{report}");
 }
 
@@ -383,10 +392,17 @@ fn derivative_checker_finds_wrong_hessian_entry() {
     assert!(report.gradient.max_rel_error < 1e-6);
     assert!(report.jacobian.max_rel_error < 1e-6);
     let worst = report.worst[0];
-    assert_eq!((worst.kind, worst.row, worst.col), (DerivativeKind::Hessian, 3, 1));
+    assert_eq!(
+        (worst.kind, worst.row, worst.col),
+        (DerivativeKind::Hessian, 3, 1)
+    );
     assert!(worst.in_sparsity);
     assert_abs_diff_eq!(worst.abs_error, 1.0, epsilon = 1e-5);
-    assert_abs_diff_eq!(worst.analytic - worst.finite_difference, 1.0, epsilon = 1e-5);
+    assert_abs_diff_eq!(
+        worst.analytic - worst.finite_difference,
+        1.0,
+        epsilon = 1e-5
+    );
     // Only that entry is wrong.
     assert!(report.worst[1].rel_error < 1e-6);
 }
@@ -404,7 +420,10 @@ fn derivative_checker_finds_missing_sparsity_entries() {
     assert_eq!(h.missing_from_sparsity, 1);
     assert_eq!(report.missing.len(), 1);
     let e = report.missing[0];
-    assert_eq!((e.kind, e.row, e.col, e.in_sparsity), (DerivativeKind::Hessian, 2, 1, false));
+    assert_eq!(
+        (e.kind, e.row, e.col, e.in_sparsity),
+        (DerivativeKind::Hessian, 2, 1, false)
+    );
     assert_eq!(e.analytic, 0.0);
     // The true value is lambda_0 * x1 * x4.
     assert_abs_diff_eq!(e.finite_difference, lambda[0] * x[0] * x[3], epsilon = 1e-6);

@@ -144,7 +144,10 @@ impl DerivativeReport {
     /// The largest relative error over all kinds.
     pub fn max_rel_error(&self) -> f64 {
         let h = self.hessian.map_or(0.0, |s| s.max_rel_error);
-        self.gradient.max_rel_error.max(self.jacobian.max_rel_error).max(h)
+        self.gradient
+            .max_rel_error
+            .max(self.jacobian.max_rel_error)
+            .max(h)
     }
 
     /// True when every relative error is <= `tol`.
@@ -269,7 +272,12 @@ struct Eval {
     jac: Vec<f64>,
 }
 
-fn evaluate<P: Problem + ?Sized>(problem: &mut P, x: &[f64], m: usize, nnz: usize) -> Result<Eval, Error> {
+fn evaluate<P: Problem + ?Sized>(
+    problem: &mut P,
+    x: &[f64],
+    m: usize,
+    nnz: usize,
+) -> Result<Eval, Error> {
     let f = problem.objective(x, true).ok_or(fail("objective"))?;
     let mut grad = vec![0.0; x.len()];
     if !problem.objective_gradient(x, false, &mut grad) {
@@ -390,7 +398,14 @@ pub fn check_derivatives<P: Problem + ?Sized>(
         }
         for i in 0..m {
             let fd = (plus.g[i] - minus.g[i]) / d;
-            out.add(&mut jacobian, DerivativeKind::Jacobian, (i, j), jac_col[i], fd, jac_mark[i]);
+            out.add(
+                &mut jacobian,
+                DerivativeKind::Jacobian,
+                (i, j),
+                jac_col[i],
+                fd,
+                jac_mark[i],
+            );
         }
         for &(r, _) in &jac_cols[j] {
             jac_col[r] = 0.0;
@@ -406,7 +421,14 @@ pub fn check_derivatives<P: Problem + ?Sized>(
             }
             for i in j..n {
                 let fd = (gp[i] - gm[i]) / d;
-                out.add(&mut hessian, DerivativeKind::Hessian, (i, j), hess_col[i], fd, hess_mark[i]);
+                out.add(
+                    &mut hessian,
+                    DerivativeKind::Hessian,
+                    (i, j),
+                    hess_col[i],
+                    fd,
+                    hess_mark[i],
+                );
             }
             for &(r, _) in &cols[j] {
                 hess_col[r] = 0.0;

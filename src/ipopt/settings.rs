@@ -188,7 +188,10 @@ impl Settings {
             positive("acceptable_tol", t)?;
         }
         if i32::try_from(self.max_iter).is_err() {
-            return Err(invalid("max_iter", format!("{} exceeds i32::MAX", self.max_iter)));
+            return Err(invalid(
+                "max_iter",
+                format!("{} exceeds i32::MAX", self.max_iter),
+            ));
         }
         print_level_ok("print_level", self.print_level)?;
         print_level_ok("output_file_print_level", self.output_file_print_level)?;
@@ -203,7 +206,10 @@ impl Settings {
         }
         if let Some(b) = self.bound_relax_factor {
             if !(b.is_finite() && b >= 0.0) {
-                return Err(invalid("bound_relax_factor", format!("{b} must be finite and >= 0")));
+                return Err(invalid(
+                    "bound_relax_factor",
+                    format!("{b} must be finite and >= 0"),
+                ));
             }
         }
         for (name, value) in &self.options {

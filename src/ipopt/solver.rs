@@ -99,7 +99,11 @@ impl Solver {
     /// iterate is kept), and `Err` for invalid settings or problem data (found
     /// before any C call), options Ipopt rejects, and panics or non-finite
     /// values in the callbacks.
-    pub fn solve_with_callback<P, F>(&self, problem: &mut P, mut callback: F) -> Result<Solution, Error>
+    pub fn solve_with_callback<P, F>(
+        &self,
+        problem: &mut P,
+        mut callback: F,
+    ) -> Result<Solution, Error>
     where
         P: Problem + ?Sized,
         F: FnMut(&IterationRecord) -> bool,
@@ -138,7 +142,9 @@ impl Solver {
         let mut state = SolveState::new(&mut *problem, &mut callback, &layout);
 
         // Declared before the handle, so the handle is freed while the lock is held.
-        let _guard = SOLVE_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let _guard = SOLVE_LOCK
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
         let handle = Handle::create::<P>(&mut layout, state.jac_rows.len(), state.hess_rows.len())?;
         for (name, value) in &options {
             handle.add_option(name, value)?;
@@ -179,7 +185,7 @@ impl Solver {
         if let Some(err) = state.failure.take() {
             return Err(err);
         }
-        let code = code as i32;
+        let code: i32 = code;
         let status = Status::from_code(code).ok_or(Error::UnknownStatus { code })?;
         let history = std::mem::take(&mut state.history);
         Ok(Solution {
@@ -279,7 +285,9 @@ impl Handle {
         };
         let c_path = CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| failed())?;
         // SAFETY: live handle; `c_path` is NUL-terminated and only read.
-        let ok = unsafe { ffi::OpenIpoptOutputFile(self.as_ptr(), c_path.as_ptr() as *mut c_char, level) };
+        let ok = unsafe {
+            ffi::OpenIpoptOutputFile(self.as_ptr(), c_path.as_ptr() as *mut c_char, level)
+        };
         if ok == ffi::FALSE {
             Err(failed())
         } else {
@@ -496,7 +504,9 @@ unsafe extern "C" fn eval_grad_f<P: Problem + ?Sized>(
             slice_out(grad_f, n as usize),
         )
     };
-    let ok = state.guarded("objective_gradient", |p| p.objective_gradient(x, new_x != 0, grad));
+    let ok = state.guarded("objective_gradient", |p| {
+        p.objective_gradient(x, new_x != 0, grad)
+    });
     to_bool(ok == Some(true) && state.all_finite("objective_gradient", grad))
 }
 
@@ -553,7 +563,9 @@ unsafe extern "C" fn eval_jac_g<P: Problem + ?Sized>(
     let (x, values) = unsafe { (slice_in(x, n as usize), slice_out(values, nele)) };
     let (user, padding) = values.split_at_mut(state.jac_user);
     padding.fill(0.0);
-    let ok = state.guarded("jacobian_values", |p| p.jacobian_values(x, new_x != 0, user));
+    let ok = state.guarded("jacobian_values", |p| {
+        p.jacobian_values(x, new_x != 0, user)
+    });
     to_bool(ok == Some(true) && state.all_finite("jacobian_values", user))
 }
 

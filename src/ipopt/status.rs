@@ -78,7 +78,7 @@ impl Status {
 
     /// Ipopt's numeric code of this status (e.g. 0 for `Solve_Succeeded`).
     pub fn code(self) -> i32 {
-        (match self {
+        match self {
             Status::Succeeded => ars::Solve_Succeeded,
             Status::SolvedToAcceptableLevel => ars::Solved_To_Acceptable_Level,
             Status::InfeasibleProblemDetected => ars::Infeasible_Problem_Detected,
@@ -98,7 +98,7 @@ impl Status {
             Status::NonIpoptExceptionThrown => ars::NonIpopt_Exception_Thrown,
             Status::InsufficientMemory => ars::Insufficient_Memory,
             Status::InternalError => ars::Internal_Error,
-        }) as i32
+        }
     }
 
     /// The status with Ipopt code `code`, or `None` for a code Ipopt does not define.
