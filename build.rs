@@ -88,8 +88,9 @@ fn main() {
         ),
     };
 
-    // 2. Link libipopt only, with the search paths pkg-config reported.
-    for path in &lib.link_paths {
+    // 2. Link libipopt only, with the search paths pkg-config reported (only
+    //    those that hold libipopt, if any does: the others are for its deps).
+    for path in ipopt_link_paths(&lib) {
         println!("cargo:rustc-link-search=native={}", path.display());
     }
     println!("cargo:rustc-link-lib=ipopt");
@@ -100,6 +101,39 @@ fn main() {
 
     // 4. Raw bindings.
     generate_bindings(&lib, &out_dir);
+}
+
+/// The `-L` directories of pkg-config that contain a `libipopt.*`, or all of them.
+fn ipopt_link_paths(lib: &pkg_config::Library) -> Vec<PathBuf> {
+    let holds_ipopt = |dir: &Path| {
+        std::fs::read_dir(dir).is_ok_and(|entries| {
+            entries
+                .flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with("libipopt."))
+        })
+    };
+    let any_holds = lib.link_paths.iter().any(|p| holds_ipopt(p));
+    let mut paths: Vec<PathBuf> = Vec::new();
+    for path in &lib.link_paths {
+        if any_holds && !holds_ipopt(path) {
+            continue;
+        }
+        // `/usr/lib`, `/usr/lib/../lib` and `/lib/../lib` are often one directory.
+        let canonical = path.canonicalize().unwrap_or_else(|_| path.clone());
+        if !paths.contains(&canonical) {
+            paths.push(canonical);
+        }
+    }
+    paths
+}
+
+/// A command as text: program and arguments (not the environment).
+fn show(cmd: &Command) -> String {
+    std::iter::once(cmd.get_program())
+        .chain(cmd.get_args())
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Compiles `ffi/smoke.c`, links it against `-lipopt` only and runs it.
@@ -131,7 +165,7 @@ fn smoke_test(lib: &pkg_config::Library, out_dir: &Path) {
     };
     let mut link = compiler.to_command();
     link.args(&objects).arg("-o").arg(&exe);
-    for path in &lib.link_paths {
+    for path in ipopt_link_paths(lib) {
         link.arg(format!("-L{}", path.display()));
         link.arg(format!("-Wl,-rpath,{}", path.display()));
     }
@@ -140,14 +174,15 @@ fn smoke_test(lib: &pkg_config::Library, out_dir: &Path) {
         Ok(o) => o,
         Err(e) => fail(
             "the C compiler could not be run to link the Ipopt smoke test.",
-            &format!("{link:?}: {e}"),
+            &format!("{}: {e}", show(&link)),
         ),
     };
     if !output.status.success() {
         fail(
             "linking a smoke program against libipopt (-lipopt) failed.",
             &format!(
-                "command: {link:?}\n{}",
+                "command: {}\n{}",
+                show(&link),
                 String::from_utf8_lossy(&output.stderr)
             ),
         );
