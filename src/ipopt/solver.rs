@@ -460,6 +460,13 @@ unsafe fn state<'s, P: ?Sized>(user_data: ffi::UserDataPtr) -> &'s mut SolveStat
     unsafe { &mut *user_data.cast::<SolveState<'s, P>>() }
 }
 
+/// The outer guard of every `extern "C"` callback: a panic (in the user's code
+/// it is already caught and recorded by [`SolveState::guarded`]; here only a
+/// bug in this module) never unwinds into Ipopt, it becomes FALSE.
+fn boundary(body: impl FnOnce() -> ffi::Bool) -> ffi::Bool {
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or(ffi::FALSE)
+}
+
 fn to_bool(ok: bool) -> ffi::Bool {
     if ok {
         ffi::TRUE
@@ -476,16 +483,18 @@ unsafe extern "C" fn eval_f<P: Problem + ?Sized>(
     obj_value: *mut ffi::Number,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState; x has n entries.
-    let (state, x) = unsafe { (state::<P>(user_data), slice_in(x, n as usize)) };
-    match state.guarded("objective", |p| p.objective(x, new_x != 0)) {
-        Some(Some(f)) if state.all_finite("objective", &[f]) => {
-            // SAFETY: obj_value points to one writable Number.
-            unsafe { *obj_value = f };
-            ffi::TRUE
+    boundary(|| {
+        // SAFETY: user_data is our SolveState; x has n entries.
+        let (state, x) = unsafe { (state::<P>(user_data), slice_in(x, n as usize)) };
+        match state.guarded("objective", |p| p.objective(x, new_x != 0)) {
+            Some(Some(f)) if state.all_finite("objective", &[f]) => {
+                // SAFETY: obj_value points to one writable Number.
+                unsafe { *obj_value = f };
+                ffi::TRUE
+            }
+            _ => ffi::FALSE,
         }
-        _ => ffi::FALSE,
-    }
+    })
 }
 
 /// Eval_Grad_F_CB: `grad_f = grad f(x)`.
@@ -496,18 +505,20 @@ unsafe extern "C" fn eval_grad_f<P: Problem + ?Sized>(
     grad_f: *mut ffi::Number,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState; x and grad_f have n entries and do not alias.
-    let (state, x, grad) = unsafe {
-        (
-            state::<P>(user_data),
-            slice_in(x, n as usize),
-            slice_out(grad_f, n as usize),
-        )
-    };
-    let ok = state.guarded("objective_gradient", |p| {
-        p.objective_gradient(x, new_x != 0, grad)
-    });
-    to_bool(ok == Some(true) && state.all_finite("objective_gradient", grad))
+    boundary(|| {
+        // SAFETY: user_data is our SolveState; x and grad_f have n entries and do not alias.
+        let (state, x, grad) = unsafe {
+            (
+                state::<P>(user_data),
+                slice_in(x, n as usize),
+                slice_out(grad_f, n as usize),
+            )
+        };
+        let ok = state.guarded("objective_gradient", |p| {
+            p.objective_gradient(x, new_x != 0, grad)
+        });
+        to_bool(ok == Some(true) && state.all_finite("objective_gradient", grad))
+    })
 }
 
 /// Eval_G_CB: `g = g(x)`.
@@ -519,16 +530,18 @@ unsafe extern "C" fn eval_g<P: Problem + ?Sized>(
     g: *mut ffi::Number,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState; x has n and g has m entries, no aliasing.
-    let (state, x, g) = unsafe {
-        (
-            state::<P>(user_data),
-            slice_in(x, n as usize),
-            slice_out(g, m as usize),
-        )
-    };
-    let ok = state.guarded("constraints", |p| p.constraints(x, new_x != 0, g));
-    to_bool(ok == Some(true) && state.all_finite("constraints", g))
+    boundary(|| {
+        // SAFETY: user_data is our SolveState; x has n and g has m entries, no aliasing.
+        let (state, x, g) = unsafe {
+            (
+                state::<P>(user_data),
+                slice_in(x, n as usize),
+                slice_out(g, m as usize),
+            )
+        };
+        let ok = state.guarded("constraints", |p| p.constraints(x, new_x != 0, g));
+        to_bool(ok == Some(true) && state.all_finite("constraints", g))
+    })
 }
 
 /// Eval_Jac_G_CB: the structure (iRow, jCol) when `values` is NULL, else the values.
@@ -543,30 +556,32 @@ unsafe extern "C" fn eval_jac_g<P: Problem + ?Sized>(
     values: *mut ffi::Number,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState.
-    let state = unsafe { state::<P>(user_data) };
-    let nele = nele_jac as usize;
-    if nele != state.jac_rows.len() {
-        return ffi::FALSE;
-    }
-    if values.is_null() {
-        if nele > 0 {
-            // SAFETY: Ipopt passes iRow and jCol with nele_jac entries each.
-            unsafe {
-                ptr::copy_nonoverlapping(state.jac_rows.as_ptr(), i_row, nele);
-                ptr::copy_nonoverlapping(state.jac_cols.as_ptr(), j_col, nele);
-            }
+    boundary(|| {
+        // SAFETY: user_data is our SolveState.
+        let state = unsafe { state::<P>(user_data) };
+        let nele = nele_jac as usize;
+        if nele != state.jac_rows.len() {
+            return ffi::FALSE;
         }
-        return ffi::TRUE;
-    }
-    // SAFETY: x has n entries, values has nele_jac entries, no aliasing.
-    let (x, values) = unsafe { (slice_in(x, n as usize), slice_out(values, nele)) };
-    let (user, padding) = values.split_at_mut(state.jac_user);
-    padding.fill(0.0);
-    let ok = state.guarded("jacobian_values", |p| {
-        p.jacobian_values(x, new_x != 0, user)
-    });
-    to_bool(ok == Some(true) && state.all_finite("jacobian_values", user))
+        if values.is_null() {
+            if nele > 0 {
+                // SAFETY: Ipopt passes iRow and jCol with nele_jac entries each.
+                unsafe {
+                    ptr::copy_nonoverlapping(state.jac_rows.as_ptr(), i_row, nele);
+                    ptr::copy_nonoverlapping(state.jac_cols.as_ptr(), j_col, nele);
+                }
+            }
+            return ffi::TRUE;
+        }
+        // SAFETY: x has n entries, values has nele_jac entries, no aliasing.
+        let (x, values) = unsafe { (slice_in(x, n as usize), slice_out(values, nele)) };
+        let (user, padding) = values.split_at_mut(state.jac_user);
+        padding.fill(0.0);
+        let ok = state.guarded("jacobian_values", |p| {
+            p.jacobian_values(x, new_x != 0, user)
+        });
+        to_bool(ok == Some(true) && state.all_finite("jacobian_values", user))
+    })
 }
 
 /// Eval_H_CB: the structure when `values` is NULL, else
@@ -585,34 +600,36 @@ unsafe extern "C" fn eval_h<P: Problem + ?Sized>(
     values: *mut ffi::Number,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState.
-    let state = unsafe { state::<P>(user_data) };
-    let nele = nele_hess as usize;
-    if !state.has_hessian || nele != state.hess_rows.len() {
-        return ffi::FALSE;
-    }
-    if values.is_null() {
-        if nele > 0 {
-            // SAFETY: Ipopt passes iRow and jCol with nele_hess entries each.
-            unsafe {
-                ptr::copy_nonoverlapping(state.hess_rows.as_ptr(), i_row, nele);
-                ptr::copy_nonoverlapping(state.hess_cols.as_ptr(), j_col, nele);
-            }
+    boundary(|| {
+        // SAFETY: user_data is our SolveState.
+        let state = unsafe { state::<P>(user_data) };
+        let nele = nele_hess as usize;
+        if !state.has_hessian || nele != state.hess_rows.len() {
+            return ffi::FALSE;
         }
-        return ffi::TRUE;
-    }
-    // SAFETY: x has n, lambda m and values nele_hess entries, no aliasing.
-    let (x, lambda, values) = unsafe {
-        (
-            slice_in(x, n as usize),
-            slice_in(lambda, m as usize),
-            slice_out(values, nele),
-        )
-    };
-    let ok = state.guarded("hessian_values", |p| {
-        p.hessian_values(x, new_x != 0, obj_factor, lambda, values)
-    });
-    to_bool(ok == Some(true) && state.all_finite("hessian_values", values))
+        if values.is_null() {
+            if nele > 0 {
+                // SAFETY: Ipopt passes iRow and jCol with nele_hess entries each.
+                unsafe {
+                    ptr::copy_nonoverlapping(state.hess_rows.as_ptr(), i_row, nele);
+                    ptr::copy_nonoverlapping(state.hess_cols.as_ptr(), j_col, nele);
+                }
+            }
+            return ffi::TRUE;
+        }
+        // SAFETY: x has n, lambda m and values nele_hess entries, no aliasing.
+        let (x, lambda, values) = unsafe {
+            (
+                slice_in(x, n as usize),
+                slice_in(lambda, m as usize),
+                slice_out(values, nele),
+            )
+        };
+        let ok = state.guarded("hessian_values", |p| {
+            p.hessian_values(x, new_x != 0, obj_factor, lambda, values)
+        });
+        to_bool(ok == Some(true) && state.all_finite("hessian_values", values))
+    })
 }
 
 /// Intermediate_CB: records the iteration and asks the user callback whether to go on.
@@ -630,36 +647,38 @@ unsafe extern "C" fn intermediate<P: Problem + ?Sized>(
     ls_trials: ffi::Index,
     user_data: ffi::UserDataPtr,
 ) -> ffi::Bool {
-    // SAFETY: user_data is our SolveState.
-    let state = unsafe { state::<P>(user_data) };
-    if state.failure.is_some() {
-        return ffi::FALSE;
-    }
-    let record = IterationRecord {
-        iteration: usize::try_from(iter_count).unwrap_or(0),
-        objective: obj_value,
-        inf_pr,
-        inf_du,
-        mu,
-        d_norm,
-        regularization: regularization_size,
-        alpha_du,
-        alpha_pr,
-        ls_trials: usize::try_from(ls_trials).unwrap_or(0),
-        restoration: alg_mod == ffi::AlgorithmMode::RestorationPhaseMode as ffi::Index,
-    };
-    state.history.push(record);
-    let user = &mut *state.intermediate;
-    match catch_unwind(AssertUnwindSafe(|| user(&record))) {
-        Ok(go_on) => to_bool(go_on),
-        Err(payload) => {
-            state.failure = Some(Error::CallbackPanicked {
-                callback: "intermediate",
-                message: panic_message(payload.as_ref()),
-            });
-            ffi::FALSE
+    boundary(|| {
+        // SAFETY: user_data is our SolveState.
+        let state = unsafe { state::<P>(user_data) };
+        if state.failure.is_some() {
+            return ffi::FALSE;
         }
-    }
+        let record = IterationRecord {
+            iteration: usize::try_from(iter_count).unwrap_or(0),
+            objective: obj_value,
+            inf_pr,
+            inf_du,
+            mu,
+            d_norm,
+            regularization: regularization_size,
+            alpha_du,
+            alpha_pr,
+            ls_trials: usize::try_from(ls_trials).unwrap_or(0),
+            restoration: alg_mod == ffi::AlgorithmMode::RestorationPhaseMode as ffi::Index,
+        };
+        state.history.push(record);
+        let user = &mut *state.intermediate;
+        match catch_unwind(AssertUnwindSafe(|| user(&record))) {
+            Ok(go_on) => to_bool(go_on),
+            Err(payload) => {
+                state.failure = Some(Error::CallbackPanicked {
+                    callback: "intermediate",
+                    message: panic_message(payload.as_ref()),
+                });
+                ffi::FALSE
+            }
+        }
+    })
 }
 
 #[cfg(test)]
