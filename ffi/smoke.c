@@ -67,6 +67,8 @@ int main(void)
         return 3;
     }
     AddIpoptStrOption(p, "sb", "yes");
+    /* Ignore an ipopt.opt in the working directory. */
+    AddIpoptStrOption(p, "option_file_name", "");
     enum ApplicationReturnStatus status = IpoptSolve(p, x, NULL, &obj, NULL, NULL, NULL, NULL);
     FreeIpoptProblem(p);
     if (status != Solve_Succeeded || x[0] < 0.999 || x[0] > 1.001) {

@@ -9,8 +9,8 @@
 
 use approx::assert_abs_diff_eq;
 use dmocc::ipopt::{
-    check_derivatives, CheckSettings, DerivativeKind, MuStrategy, Problem, Scaling, Settings,
-    Solver, Status,
+    check_derivatives, CheckSettings, DerivativeKind, DerivativeTest, MuStrategy, Problem, Scaling,
+    Settings, Solver, Status,
 };
 
 const F_STAR: f64 = 17.014017145179164;
@@ -245,6 +245,15 @@ fn hs071_variants_of_settings() {
     let shift = sol.objective - F_STAR;
     assert!(shift > 1e-7 && shift < 2e-7, "shift {shift:e}");
 
+    // Ipopt's own derivative test runs (its report goes to Ipopt's output).
+    let sol = Solver::new(Settings {
+        derivative_test: Some(DerivativeTest::SecondOrder),
+        ..Settings::default()
+    })
+    .solve(&mut Hs071::default())
+    .unwrap();
+    assert_optimal(&sol, 1e-6);
+
     // User scaling gives the same optimum.
     let sol = Solver::default()
         .solve(&mut Hs071 {
@@ -355,6 +364,20 @@ fn hs071_output_file_is_written() {
     let text = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     assert!(text.contains("EXIT: Optimal Solution Found"), "{text}");
+}
+
+#[test]
+fn hs071_reads_an_options_file_only_when_asked() {
+    let path = std::env::temp_dir().join(format!("dmocc_ipopt_{}.opt", std::process::id()));
+    std::fs::write(&path, "max_iter 1\n").unwrap();
+    let settings = Settings {
+        options_file: Some(path.clone()),
+        ..Settings::default()
+    };
+    let sol = Solver::new(settings).solve(&mut Hs071::default()).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(sol.status, Status::MaximumIterationsExceeded);
+    assert_eq!(sol.iterations, 1);
 }
 
 fn lagrange_point() -> (Vec<f64>, Vec<f64>) {

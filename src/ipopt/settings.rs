@@ -118,6 +118,10 @@ pub struct Settings {
     pub derivative_test: Option<DerivativeTest>,
     /// `bound_relax_factor` (default `None`: Ipopt's 1e-8).
     pub bound_relax_factor: Option<f64>,
+    /// Ipopt options file to read (option `option_file_name`). Default `None`:
+    /// no file is read, not even an `ipopt.opt` in the working directory, so
+    /// that these settings are the only source of options.
+    pub options_file: Option<PathBuf>,
     /// Any other Ipopt options, set last (so they override the fields above).
     pub options: Vec<(String, OptionValue)>,
 }
@@ -136,6 +140,7 @@ impl Default for Settings {
             mu_strategy: None,
             derivative_test: None,
             bound_relax_factor: None,
+            options_file: None,
             options: Vec::new(),
         }
     }
@@ -201,6 +206,12 @@ impl Settings {
                 return Err(invalid("output_file", "empty path or path containing NUL"));
             }
         }
+        if let Some(path) = &self.options_file {
+            match path.to_str() {
+                Some(p) => c_string_ok("options_file", p)?,
+                None => return Err(invalid("options_file", "path is not valid UTF-8")),
+            }
+        }
         if let Some(s) = &self.linear_solver {
             c_string_ok("linear_solver", s)?;
         }
@@ -235,6 +246,16 @@ impl Settings {
             (
                 "sb".into(),
                 OptionValue::from(if self.print_banner { "no" } else { "yes" }),
+            ),
+            (
+                "option_file_name".into(),
+                OptionValue::Str(
+                    self.options_file
+                        .as_deref()
+                        .and_then(|p| p.to_str())
+                        .unwrap_or("")
+                        .to_owned(),
+                ),
             ),
             ("tol".into(), OptionValue::Num(self.tol)),
             (
