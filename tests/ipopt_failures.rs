@@ -446,3 +446,20 @@ fn invalid_problem_data_is_rejected_before_the_c_call() {
     );
     assert!(err.to_string().contains("constraint 0"));
 }
+
+#[test]
+fn nested_solve_is_refused_not_deadlocked() {
+    let mut inner = None;
+    let sol = Solver::default()
+        .solve_with_callback(&mut Rosen::new(Fault::None), |it| {
+            if it.iteration == 1 {
+                inner = Some(Solver::default().solve(&mut Infeasible));
+            }
+            true
+        })
+        .unwrap();
+    assert_eq!(sol.status, Status::Succeeded);
+    assert_eq!(inner, Some(Err(Error::NestedSolve)));
+    // And a later, non-nested solve works again.
+    assert!(Solver::default().solve(&mut Infeasible).is_ok());
+}

@@ -463,3 +463,21 @@ fn derivative_checker_finds_missing_sparsity_entries() {
     assert_eq!((e.kind, e.row, e.col), (DerivativeKind::Jacobian, 0, 2));
     assert_abs_diff_eq!(e.finite_difference, x[0] * x[1] * x[3], epsilon = 1e-6);
 }
+
+#[test]
+fn concurrent_solves_are_serialised_and_correct() {
+    let handles: Vec<_> = (0..4)
+        .map(|_| {
+            std::thread::spawn(|| {
+                (0..5)
+                    .map(|_| Solver::default().solve(&mut Hs071::default()).unwrap())
+                    .collect::<Vec<_>>()
+            })
+        })
+        .collect();
+    for h in handles {
+        for sol in h.join().unwrap() {
+            assert_optimal(&sol, 1e-6);
+        }
+    }
+}

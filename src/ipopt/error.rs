@@ -132,6 +132,10 @@ pub enum Error {
     /// Ipopt refused the user scaling.
     #[error("Ipopt rejected the user scaling")]
     ScalingRejected,
+    /// `solve` was called from inside a callback of another solve on the same
+    /// thread (Ipopt is not reentrant; this would deadlock on the solve lock).
+    #[error("a solve was started from inside a callback of another solve")]
+    NestedSolve,
     /// `CreateIpoptProblem` returned NULL.
     #[error("CreateIpoptProblem failed (returned NULL)")]
     CreateFailed,

@@ -2,6 +2,7 @@
 //! (each guarded by `catch_unwind`) and the safe [`Solver`].
 
 use std::any::Any;
+use std::cell::Cell;
 use std::ffi::{c_char, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr::{self, NonNull};
@@ -16,6 +17,30 @@ use super::status::Status;
 
 /// Ipopt with MUMPS is not thread-safe: every solve (create .. free) holds this lock.
 static SOLVE_LOCK: Mutex<()> = Mutex::new(());
+
+thread_local! {
+    /// True while this thread is inside `IpoptSolve` (to refuse nested solves).
+    static IN_SOLVE: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Marks this thread as solving until dropped.
+struct InSolve;
+
+impl InSolve {
+    fn enter() -> Result<InSolve, Error> {
+        if IN_SOLVE.with(|f| f.replace(true)) {
+            Err(Error::NestedSolve)
+        } else {
+            Ok(InSolve)
+        }
+    }
+}
+
+impl Drop for InSolve {
+    fn drop(&mut self) {
+        IN_SOLVE.with(|f| f.set(false));
+    }
+}
 
 /// One call of Ipopt's intermediate callback: the row of Ipopt's iteration table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,6 +166,7 @@ impl Solver {
 
         let mut state = SolveState::new(&mut *problem, &mut callback, &layout);
 
+        let _in_solve = InSolve::enter()?;
         // Declared before the handle, so the handle is freed while the lock is held.
         let _guard = SOLVE_LOCK
             .lock()
