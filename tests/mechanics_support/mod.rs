@@ -166,9 +166,9 @@ pub fn spherical_chain(g: Vector3<f64>, base: Vector3<f64>) -> MultibodySystem {
 pub fn with_springs(system: MultibodySystem, damping: bool) -> MultibodySystem {
     let d = system.dofs();
     let springs = JointSprings {
-        stiffness: (0..d).map(|i| 0.02 + 0.01 * i as f64).collect(),
+        stiffness: (0..d).map(|i| 2e-3 + 1e-3 * i as f64).collect(),
         damping: (0..d)
-            .map(|i| if damping { 2e-4 + 1e-4 * i as f64 } else { 0.0 })
+            .map(|i| if damping { 2e-5 + 1e-5 * i as f64 } else { 0.0 })
             .collect(),
         rest: (0..d).map(|i| 0.1 * (i as f64) - 0.15).collect(),
     };
