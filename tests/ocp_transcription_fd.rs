@@ -67,8 +67,12 @@ fn derivatives_match_central_differences_for_every_criterion() {
             let mut xm = x.clone();
             xp[c] += h;
             xm[c] -= h;
-            let fd = (t.objective(&xp, true).unwrap() - t.objective(&xm, true).unwrap()) / (2.0 * h);
-            eg = eg.max((fd - grad[c]).abs() / (1e-3 * f0.abs().max(1e-12) + grad[c].abs().max(fd.abs())).max(1e-30));
+            let fd =
+                (t.objective(&xp, true).unwrap() - t.objective(&xm, true).unwrap()) / (2.0 * h);
+            eg = eg.max(
+                (fd - grad[c]).abs()
+                    / (1e-3 * f0.abs().max(1e-12) + grad[c].abs().max(fd.abs())).max(1e-30),
+            );
             let mut gp = vec![0.0; m];
             let mut gm = vec![0.0; m];
             t.constraints(&xp, true, &mut gp);
@@ -85,7 +89,10 @@ fn derivatives_match_central_differences_for_every_criterion() {
                 let scale = 1e-6 * (1.0 + hdense[r][r].abs()) + hdense[r][c].abs().max(fd.abs());
                 let e = (fd - hdense[r][c]).abs() / scale;
                 if e > 1e-4 {
-                    println!("{name}: hessian ({r},{c}) analytic {} fd {}", hdense[r][c], fd);
+                    println!(
+                        "{name}: hessian ({r},{c}) analytic {} fd {}",
+                        hdense[r][c], fd
+                    );
                 }
                 eh = eh.max(e);
             }

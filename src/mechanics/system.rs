@@ -131,7 +131,7 @@ impl MultibodySystem {
         }
         // Topological order: a joint after the joint of its parent body.
         let mut depth = vec![usize::MAX; joints.len()];
-        for j in 0..joints.len() {
+        for (j, depth_j) in depth.iter_mut().enumerate() {
             let mut chain = vec![j];
             let mut current = j;
             while let Some(p) = joints[current].parent {
@@ -143,7 +143,7 @@ impl MultibodySystem {
                 }
                 chain.push(current);
             }
-            depth[j] = chain.len();
+            *depth_j = chain.len();
         }
         let mut order: Vec<usize> = (0..joints.len()).collect();
         order.sort_by_key(|&j| (depth[j], j));

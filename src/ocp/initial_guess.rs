@@ -38,7 +38,10 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
                 let j = point.jacobian(&node);
                 let scale = j.norm_squared().max(1e-300);
                 let lhs = j.tr_mul(&j) + DMatrix::identity(d, d) * (damping * scale);
-                let step = lhs.lu().solve(&(-j.tr_mul(&r))).unwrap_or_else(|| DVector::zeros(d));
+                let step = lhs
+                    .lu()
+                    .solve(&(-j.tr_mul(&r)))
+                    .unwrap_or_else(|| DVector::zeros(d));
                 let mut trial: Vec<f64> = u.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
                 clamp(&mut trial);
                 let node_t = NodalKinematics::new(&problem.system, &trial);
@@ -76,7 +79,11 @@ pub fn interpolated(problem: &OptimalControlProblem, end: &[f64]) -> Iterate {
         .collect();
     let tau = (0..n)
         .map(|k| {
-            let mid: Vec<f64> = u[k].iter().zip(&u[k + 1]).map(|(a, b)| 0.5 * (a + b)).collect();
+            let mid: Vec<f64> = u[k]
+                .iter()
+                .zip(&u[k + 1])
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect();
             let mut t = static_torque(problem, &mid);
             for (i, ((lo, hi), v)) in problem.torque_bounds.iter().zip(t.iter_mut()).enumerate() {
                 let _ = i;

@@ -84,7 +84,7 @@ impl Iterate {
             at.nodes[(z + 1) as usize] = Some(&self.nodes[k]);
             at.u[(z + 1) as usize] = Some(&self.u[k]);
         }
-        if !at.nodes[1].is_some() {
+        if at.nodes[1].is_none() {
             at.nodes[1] = Some(&self.nodes[n]);
             at.u[1] = Some(&self.u[n]);
         }
@@ -102,7 +102,11 @@ impl Iterate {
         (0..=self.intervals())
             .map(|n| {
                 let term = if n == 0 { &left } else { &right };
-                dynamics.evaluate(term, &self.around(n, term)).value.as_slice().to_vec()
+                dynamics
+                    .evaluate(term, &self.around(n, term))
+                    .value
+                    .as_slice()
+                    .to_vec()
             })
             .collect()
     }

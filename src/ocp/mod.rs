@@ -8,6 +8,7 @@ pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
 pub mod problem;
+pub mod solve;
 pub mod transcription;
 pub mod variables;
 

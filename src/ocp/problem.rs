@@ -117,7 +117,10 @@ impl OptimalControlProblem {
                 self.intervals
             )));
         }
-        for (what, bounds) in [("joint", &self.joint_bounds), ("torque", &self.torque_bounds)] {
+        for (what, bounds) in [
+            ("joint", &self.joint_bounds),
+            ("torque", &self.torque_bounds),
+        ] {
             for (i, &(lo, hi)) in bounds.iter().enumerate() {
                 if lo.is_nan() || hi.is_nan() || lo > hi {
                     return Err(ProblemError::Invalid(format!(

@@ -260,7 +260,11 @@ impl Transcription {
             _ => 1.0,
         };
         ScalingFactors {
-            objective: if f0.is_finite() && f0 > 1e-300 { 1.0 / f0 } else { 1.0 },
+            objective: if f0.is_finite() && f0 > 1e-300 {
+                1.0 / f0
+            } else {
+                1.0
+            },
             dynamics: 1.0 / (self.problem.dt() * tau_ref),
             target,
             reference_torque: tau_ref,
@@ -271,7 +275,9 @@ impl Transcription {
     pub fn constraint_residuals(&self, it: &Iterate) -> Vec<f64> {
         let mut g = vec![0.0; self.constraint_count];
         for rows in &self.dynamics_rows {
-            let e = self.dynamics.evaluate(&rows.term, &it.around(rows.node, &rows.term));
+            let e = self
+                .dynamics
+                .evaluate(&rows.term, &it.around(rows.node, &rows.term));
             for i in 0..e.value.len() {
                 g[rows.first_row + i] = e.value[i] - rows.rhs[i];
             }
@@ -342,7 +348,9 @@ impl Transcription {
     fn emit_jacobian(&self, it: &Iterate, emit: &mut dyn FnMut(usize, Var, f64)) {
         let n = self.layout.intervals;
         for rows in &self.dynamics_rows {
-            let e = self.dynamics.evaluate(&rows.term, &it.around(rows.node, &rows.term));
+            let e = self
+                .dynamics
+                .evaluate(&rows.term, &it.around(rows.node, &rows.term));
             let d = e.value.len();
             for (z, block) in &e.du {
                 let m = (rows.node as isize + z) as usize;
@@ -383,13 +391,7 @@ impl Transcription {
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
-    fn add_hessian(
-        &self,
-        it: &Iterate,
-        sigma: f64,
-        lambda: &[f64],
-        sink: &mut dyn HessianSink,
-    ) {
+    fn add_hessian(&self, it: &Iterate, sigma: f64, lambda: &[f64], sink: &mut dyn HessianSink) {
         let ctx = self.context();
         struct Scaled<'s> {
             inner: &'s mut dyn HessianSink,
@@ -411,7 +413,10 @@ impl Transcription {
             let d = self.layout.dofs;
             let mu = DVector::from_column_slice(&lambda[rows.first_row..rows.first_row + d]);
             let at = it.around(rows.node, &rows.term);
-            for ((z1, z2), block) in self.dynamics.hessian(&self.problem.system, &rows.term, &at, &mu) {
+            for ((z1, z2), block) in
+                self.dynamics
+                    .hessian(&self.problem.system, &rows.term, &at, &mu)
+            {
                 let n1 = (rows.node as isize + z1) as usize;
                 let n2 = (rows.node as isize + z2) as usize;
                 add_u_block(sink, n1, n2, &block, 1.0);
@@ -528,7 +533,10 @@ impl Problem for Transcription {
         }
         for n in 0..self.layout.intervals {
             for (i, &(lo, hi)) in self.problem.torque_bounds.iter().enumerate() {
-                let j = self.layout.index(Var::Tau(n, i)).expect("torques are variables");
+                let j = self
+                    .layout
+                    .index(Var::Tau(n, i))
+                    .expect("torques are variables");
                 x_l[j] = lo;
                 x_u[j] = hi;
             }
@@ -626,7 +634,11 @@ impl Problem for Transcription {
         Some(Scaling {
             objective: self.scaling.objective,
             variables: None,
-            constraints: Some((0..self.constraint_count).map(|r| self.row_scale(r)).collect()),
+            constraints: Some(
+                (0..self.constraint_count)
+                    .map(|r| self.row_scale(r))
+                    .collect(),
+            ),
         })
     }
 }

@@ -114,13 +114,20 @@ fn jerks(signal: &dyn Signal, it: &Iterate, stencils: &[Vec<(usize, f64)>]) -> V
         .collect();
     stencils
         .iter()
-        .map(|s| s.iter().fold(DVector::zeros(x[0].len()), |acc, &(m, c)| acc + &x[m] * c))
+        .map(|s| {
+            s.iter()
+                .fold(DVector::zeros(x[0].len()), |acc, &(m, c)| acc + &x[m] * c)
+        })
         .collect()
 }
 
 fn value(signal: &dyn Signal, it: &Iterate, rest: bool) -> f64 {
     let st = stencils(it.intervals(), it.dt, rest);
-    it.dt * jerks(signal, it, &st).iter().map(|j| j.norm_squared()).sum::<f64>()
+    it.dt
+        * jerks(signal, it, &st)
+            .iter()
+            .map(|j| j.norm_squared())
+            .sum::<f64>()
 }
 
 fn gradient(signal: &dyn Signal, it: &Iterate, rest: bool, sink: &mut dyn GradientSink) {
@@ -204,7 +211,13 @@ mod tests {
     fn rest_stencils_cover_every_node_and_sum_to_zero() {
         let st = stencils(6, 1.0, true);
         assert_eq!(st.len(), 8);
-        assert_eq!(st[0], vec![(0, -1.0 + 3.0 - 3.0), (1, 1.0)].into_iter().filter(|p| p.1 != 0.0).collect::<Vec<_>>());
+        assert_eq!(
+            st[0],
+            vec![(0, -1.0 + 3.0 - 3.0), (1, 1.0)]
+                .into_iter()
+                .filter(|p| p.1 != 0.0)
+                .collect::<Vec<_>>()
+        );
         for s in &st {
             assert!(s.iter().map(|p| p.1).sum::<f64>().abs() < 1e-12);
         }

@@ -57,8 +57,14 @@ fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
     }
     let node: &NodalKinematics = &it.nodes[n];
     let m = &ctx.dynamics.mass;
-    let mr = node.jacobian.tr_mul(&(DMatrix::from_diagonal(m) * &node.jacobian));
-    let mr_inv = mr.clone().cholesky().expect("P^T M P is positive definite").inverse();
+    let mr = node
+        .jacobian
+        .tr_mul(&(DMatrix::from_diagonal(m) * &node.jacobian));
+    let mr_inv = mr
+        .clone()
+        .cholesky()
+        .expect("P^T M P is positive definite")
+        .inverse();
     let w = &mr_inv * &e.value;
     let s = &node.jacobian * &w;
     let ds = node.hessian_times(&w);
@@ -133,7 +139,8 @@ impl CostTerm for MinKineticEnergy {
             let m = &ctx.dynamics.mass;
             let s = &node.jacobian * &l.w;
             let ds = node.hessian_times(&l.w);
-            let third = third_derivative_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
+            let third =
+                third_derivative_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
             let curv = third + ds.tr_mul(&(DMatrix::from_diagonal(m) * &ds));
             let mut sub = h.view_mut((l.own, l.own), (d, d));
             sub -= &curv;

@@ -17,7 +17,12 @@ impl CostTerm for MinTorqueChange {
         let s: f64 = it
             .tau
             .windows(2)
-            .map(|w| w[1].iter().zip(&w[0]).map(|(b, a)| (b - a) * (b - a)).sum::<f64>())
+            .map(|w| {
+                w[1].iter()
+                    .zip(&w[0])
+                    .map(|(b, a)| (b - a) * (b - a))
+                    .sum::<f64>()
+            })
             .sum();
         0.5 * s / it.dt
     }

@@ -1,0 +1,270 @@
+//! Solving a DMOCC problem with Ipopt: one start or several, and the checked solution.
+use super::criteria::{criterion_by_name, Context, Criterion};
+use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
+use super::iterate::Iterate;
+use super::problem::{OptimalControlProblem, ProblemError, Target};
+use super::transcription::Transcription;
+use crate::ipopt::{self, IterationRecord, Settings, Solver, Status};
+use thiserror::Error;
+
+/// Why a solve could not produce an iterate.
+#[derive(Debug, Error)]
+pub enum SolveError {
+    /// The problem is not well formed.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// Ipopt refused the NLP or a callback failed.
+    #[error("ipopt: {0}")]
+    Ipopt(#[from] ipopt::Error),
+}
+
+/// How to solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Ipopt settings. The defaults of [`SolveOptions::default`]: tol 1e-8 (the jerk criteria stall at about 2e-9 scaled dual infeasibility),
+    /// constr_viol_tol 1e-12, bound_relax_factor 0 (bounds hold exactly in the result),
+    /// mu_strategy adaptive, max_iter 3000.
+    pub settings: Settings,
+    /// Number of starts: the default guess plus `starts - 1` others. Default 1.
+    pub starts: usize,
+    /// Seed of the random starts. Default 1.
+    pub seed: u64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        let settings = Settings {
+            tol: 1e-8,
+            max_iter: 3000,
+            bound_relax_factor: Some(0.0),
+            mu_strategy: Some(ipopt::MuStrategy::Adaptive),
+            ..Settings::default()
+        }
+        .with_option("constr_viol_tol", 1e-12)
+        .with_option("bound_push", 1e-8)
+        .with_option("bound_frac", 1e-8);
+        SolveOptions {
+            settings,
+            starts: 1,
+            seed: 1,
+        }
+    }
+}
+
+/// A solved (or failed) DMOCC problem, in physical units.
+#[derive(Clone, Debug)]
+pub struct OcpSolution {
+    /// The criterion's name.
+    pub criterion: String,
+    /// Ipopt's status.
+    pub status: Status,
+    /// The objective J (unscaled).
+    pub objective: f64,
+    /// Ipopt iterations.
+    pub iterations: usize,
+    /// Wall time of the solve(s) [s].
+    pub solve_seconds: f64,
+    /// The trajectory.
+    pub trajectory: Iterate,
+    /// Ipopt's per-iteration history of the best start.
+    pub history: Vec<IterationRecord>,
+    /// Starts tried and how many reached the best objective (to 1e-6 relative).
+    pub starts: StartSummary,
+}
+
+/// What a multi-start found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartSummary {
+    /// Starts tried.
+    pub tried: usize,
+    /// Starts that converged.
+    pub converged: usize,
+    /// Starts that reached the best objective to 1e-6 relative.
+    pub reached_best: usize,
+    /// Index of the best start (0: the default guess).
+    pub best: usize,
+    /// Objective of every start (NaN for failures).
+    pub objectives: Vec<f64>,
+}
+
+/// Solves from `start` (or the default guess), with `progress` called every iteration.
+pub fn solve_from(
+    problem: &OptimalControlProblem,
+    start: &Iterate,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+) -> Result<OcpSolution, SolveError> {
+    let mut nlp = Transcription::new(problem.clone(), start)?;
+    let solver = Solver::new(settings.clone());
+    let sol = solver.solve_with_callback(&mut nlp, |r| progress(r))?;
+    let mut trajectory = nlp.iterate(&sol.x);
+    clamp_to_bounds(problem, &mut trajectory);
+    let objective = problem.criterion.value(&nlp.context(), &trajectory);
+    Ok(OcpSolution {
+        criterion: problem.criterion.name(),
+        status: sol.status,
+        objective,
+        iterations: sol.iterations,
+        solve_seconds: sol.wall_time.as_secs_f64(),
+        trajectory,
+        history: sol.history,
+        starts: StartSummary {
+            tried: 1,
+            converged: usize::from(sol.status.is_success()),
+            reached_best: usize::from(sol.status.is_success()),
+            best: 0,
+            objectives: vec![objective],
+        },
+    })
+}
+
+/// Guards against rounding: Ipopt with bound_relax_factor = 0 keeps iterates inside the
+/// bounds; this only removes a violation of the order of the last bit.
+fn clamp_to_bounds(problem: &OptimalControlProblem, it: &mut Iterate) {
+    let mut changed = false;
+    for un in it.u.iter_mut().skip(usize::from(!problem.initial.free)) {
+        for (v, &(lo, hi)) in un.iter_mut().zip(&problem.joint_bounds) {
+            let c = v.clamp(lo, hi);
+            changed |= c != *v;
+            *v = c;
+        }
+    }
+    for tn in it.tau.iter_mut() {
+        for (v, &(lo, hi)) in tn.iter_mut().zip(&problem.torque_bounds) {
+            let c = v.clamp(lo, hi);
+            changed |= c != *v;
+            *v = c;
+        }
+    }
+    if changed {
+        *it = Iterate::new(problem, it.u.clone(), it.tau.clone());
+    }
+}
+
+/// The starting trajectories of a multi-start: the default guess, then inverse-kinematics
+/// end postures from other preferred postures (spread over the joint ranges), each
+/// interpolated, with smooth random perturbations of the interior nodes.
+pub fn starting_guesses(problem: &OptimalControlProblem, count: usize, seed: u64) -> Vec<Iterate> {
+    let mut out = vec![default_guess(problem)];
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut rand = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let n = problem.intervals;
+    for _ in 1..count {
+        let preferred: Vec<f64> = problem
+            .joint_bounds
+            .iter()
+            .map(|&(lo, hi)| {
+                let (lo, hi) = (lo.max(-3.0), hi.min(3.0));
+                lo + rand() * (hi - lo)
+            })
+            .collect();
+        let (end, _) = inverse_kinematics(problem, &preferred);
+        let mut guess = interpolated(problem, &end);
+        // A smooth bump sin(pi t) with a random amplitude per joint, inside the bounds.
+        let amp: Vec<f64> = problem
+            .joint_bounds
+            .iter()
+            .map(|&(lo, hi)| 0.25 * (rand() - 0.5) * (hi.min(3.0) - lo.max(-3.0)))
+            .collect();
+        let mut u = guess.u.clone();
+        for (k, un) in u.iter_mut().enumerate().take(n).skip(1) {
+            let s = (std::f64::consts::PI * k as f64 / n as f64).sin();
+            for (i, v) in un.iter_mut().enumerate() {
+                let (lo, hi) = problem.joint_bounds[i];
+                *v = (*v + amp[i] * s).clamp(lo, hi);
+            }
+        }
+        guess = Iterate::new(problem, u, guess.tau.clone());
+        out.push(guess);
+    }
+    out
+}
+
+/// Solves with `options.starts` starts and keeps the best converged one.
+pub fn solve(
+    problem: &OptimalControlProblem,
+    start: Option<&Iterate>,
+    options: &SolveOptions,
+    progress: &mut dyn FnMut(usize, &IterationRecord) -> bool,
+) -> Result<OcpSolution, SolveError> {
+    problem.validate()?;
+    let mut guesses = starting_guesses(problem, options.starts.max(1), options.seed);
+    if let Some(s) = start {
+        guesses[0] = s.clone();
+    }
+    let mut best: Option<OcpSolution> = None;
+    let mut objectives = Vec::new();
+    let mut seconds = 0.0;
+    let mut best_index = 0;
+    for (k, guess) in guesses.iter().enumerate() {
+        let sol = solve_from(problem, guess, &options.settings, &mut |r| progress(k, r))?;
+        seconds += sol.solve_seconds;
+        objectives.push(if sol.status.is_success() {
+            sol.objective
+        } else {
+            f64::NAN
+        });
+        let better = match &best {
+            None => true,
+            Some(b) => {
+                (sol.status.is_success() && !b.status.is_success())
+                    || (sol.status.is_success() == b.status.is_success()
+                        && sol.objective < b.objective)
+            }
+        };
+        if better {
+            best = Some(sol);
+            best_index = k;
+        }
+        if best
+            .as_ref()
+            .is_some_and(|b| b.status == Status::UserRequestedStop)
+        {
+            break;
+        }
+    }
+    let mut best = best.expect("at least one start");
+    let converged = objectives.iter().filter(|o| o.is_finite()).count();
+    let reached_best = objectives
+        .iter()
+        .filter(|o| (*o - best.objective).abs() <= 1e-6 * best.objective.abs().max(1e-300))
+        .count();
+    best.solve_seconds = seconds;
+    best.starts = StartSummary {
+        tried: objectives.len(),
+        converged,
+        reached_best,
+        best: best_index,
+        objectives,
+    };
+    Ok(best)
+}
+
+/// The value of every named criterion on a trajectory (the cross table's rows).
+pub fn evaluate_criteria(
+    problem: &OptimalControlProblem,
+    it: &Iterate,
+    names: &[&str],
+) -> Vec<(String, f64)> {
+    let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
+    let ctx = Context {
+        system: &problem.system,
+        dynamics: &dynamics,
+    };
+    let point = match &problem.target {
+        Target::Point { point, .. } => Some(point),
+        _ => None,
+    };
+    names
+        .iter()
+        .filter_map(|name| {
+            let term = criterion_by_name(name, point)?;
+            Some((name.to_string(), Criterion::single(term).value(&ctx, it)))
+        })
+        .collect()
+}
