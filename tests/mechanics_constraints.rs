@@ -59,7 +59,7 @@ fn reparametrisation_satisfies_the_constraints_and_spans_the_null_space() {
             let p = system.null_space(q);
             gp_max = gp_max.max((&gq * &p).amax());
             gdf_max = gdf_max.max((&gq * &node.jacobian).amax());
-            if system.has_joint_angles() {
+            if no_spherical_joint(&system) {
                 p_df_max = p_df_max.max((&p - &node.jacobian).amax());
             }
             rank_ratio = rank_ratio
@@ -109,7 +109,7 @@ fn joint_angles_invert_the_reparametrisation() {
         for _ in 0..SAMPLES {
             // Revolute and universal angles anywhere in (-pi, pi); a rotation vector
             // with |theta| < pi.
-            let u = if system.has_joint_angles() {
+            let u = if no_spherical_joint(&system) {
                 uniform(&mut rng, d, std::f64::consts::PI * 0.999)
             } else {
                 let mut u = uniform(&mut rng, d, 3.0);
@@ -130,4 +130,13 @@ fn joint_angles_invert_the_reparametrisation() {
         println!("{name}: max |joint_angles(F(u)) - u| = {worst:.2e}");
         assert!(worst < 1e-12, "{name}: {worst:e}");
     }
+}
+
+/// Whether every joint is revolute, universal or fixed (so that DF(u) = P(F(u)) holds
+/// column by column; a spherical joint's rotation vector gives another basis).
+fn no_spherical_joint(system: &dmocc::mechanics::MultibodySystem) -> bool {
+    system
+        .joints()
+        .iter()
+        .all(|j| !matches!(j.kind, dmocc::mechanics::JointKind::Spherical))
 }
