@@ -1,1 +1,30 @@
-//! scenario layer.
+//! Scenario files: a TOML schema ([`schema`]), its conversion into the model with every
+//! check of sense ([`convert`]), and errors that name the file, field and fix.
+pub mod convert;
+pub mod error;
+pub mod schema;
+
+pub use convert::{convert, Scenario};
+pub use error::ScenarioError;
+pub use schema::ScenarioFile;
+
+use std::path::Path;
+
+/// Parses TOML text into a scenario; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+    let spec: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        file: file.to_string(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    convert(spec, file)
+}
+
+/// Reads and converts a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    parse(&text, &file)
+}

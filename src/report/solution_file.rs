@@ -1,0 +1,308 @@
+//! `solution.json`: a solved (or failed) problem as spec section 5 describes it.
+//!
+//! Numbers are written by serde_json's shortest round-trip formatting and read back with
+//! its exact float parser, so every f64 reads back bit for bit.
+use crate::ipopt::IterationRecord;
+use crate::ocp::checks::Residuals;
+use crate::ocp::solve::{evaluate_criteria, OcpSolution};
+use crate::ocp::{OptimalControlProblem, Target, CRITERION_NAMES};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+use thiserror::Error;
+
+/// Why a solution file could not be read or written.
+#[derive(Debug, Error)]
+pub enum SolutionFileError {
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What happened.
+        source: std::io::Error,
+    },
+    /// The JSON is malformed or a field is missing or of the wrong type.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: String,
+        /// serde_json's message (names the field, line and column).
+        message: String,
+    },
+    /// The arrays do not fit together.
+    #[error("{path}: field `{field}`: {message}")]
+    Inconsistent {
+        /// The file.
+        path: String,
+        /// The field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// One Ipopt iteration, as stored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    /// Iteration.
+    pub iteration: usize,
+    /// Objective (as Ipopt reports it).
+    pub objective: f64,
+    /// Primal infeasibility.
+    pub inf_pr: f64,
+    /// Dual infeasibility.
+    pub inf_du: f64,
+    /// Barrier parameter.
+    pub mu: f64,
+    /// Whether in the restoration phase.
+    pub restoration: bool,
+}
+
+/// What a multi-start found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Starts {
+    /// Starts tried.
+    pub tried: usize,
+    /// Starts that converged.
+    pub converged: usize,
+    /// Starts that reached the best objective (1e-6 relative).
+    pub reached_best: usize,
+    /// Index of the best start (0 = default guess).
+    pub best: usize,
+    /// Objective of every start (null where it failed).
+    pub objectives: Vec<Option<f64>>,
+}
+
+/// The contents of `solution.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolutionFile {
+    /// Scenario name.
+    pub scenario: String,
+    /// Criterion name.
+    pub criterion: String,
+    /// Ipopt's status (its name, e.g. `Solve_Succeeded`).
+    pub status: String,
+    /// Objective value of the criterion (without any tie-break term).
+    pub objective: f64,
+    /// Ipopt iterations.
+    pub iterations: usize,
+    /// Wall time of the solve [s].
+    pub solve_seconds: f64,
+    /// Time step [s].
+    pub dt: f64,
+    /// Number of intervals N.
+    #[serde(rename = "N")]
+    pub n: usize,
+    /// Names of the generalised coordinates (one per joint angle).
+    pub joints: Vec<String>,
+    /// Node times t_0..t_N [s].
+    pub t: Vec<f64>,
+    /// u_0..u_N [rad], one row per node.
+    pub u: Vec<Vec<f64>>,
+    /// tau_0..tau_{N-1} [N m], one row per interval.
+    pub tau: Vec<Vec<f64>>,
+    /// Target point (fingertip) at every node [m] (empty without a point target).
+    pub tip: Vec<Vec<f64>>,
+    /// Every criterion's value on this solution.
+    pub criteria: BTreeMap<String, f64>,
+    /// Discrete momenta pi_0..pi_N [N m s].
+    pub momentum: Vec<Vec<f64>>,
+    /// Kinetic energy 1/2 pi_n^T (P^T M P)^{-1} pi_n at every node [J].
+    pub kinetic_energy: Vec<f64>,
+    /// Times of the tip jerk values (the centre t_{n+3/2} of each third difference) [s].
+    pub jerk_t: Vec<f64>,
+    /// |j_n| of the tip, with rest nodes [m/s^3].
+    pub jerk: Vec<f64>,
+    /// Constraint checks.
+    pub residuals: Residuals,
+    /// Multi-start summary.
+    pub starts: Starts,
+    /// Ipopt's iteration history of the best start.
+    pub history: Vec<HistoryRow>,
+}
+
+impl SolutionFile {
+    /// The solution file of a solved problem.
+    pub fn new(
+        scenario: &str,
+        problem: &OptimalControlProblem,
+        solution: &OcpSolution,
+        joint_names: &[String],
+        residuals: Residuals,
+    ) -> Self {
+        let it = &solution.trajectory;
+        let n = it.intervals();
+        let dt = it.dt;
+        let tip: Vec<Vec<f64>> = match &problem.target {
+            Target::Point { point, .. } => it
+                .nodes
+                .iter()
+                .map(|node| point.position(node.q.as_slice()).as_slice().to_vec())
+                .collect(),
+            _ => Vec::new(),
+        };
+        let (jerk_t, jerk) = match &problem.target {
+            Target::Point { point, .. } => {
+                let js = crate::ocp::criteria::point_jerks(point, it);
+                (
+                    (0..js.len()).map(|k| (k as f64 - 0.5) * dt).collect(),
+                    js.iter().map(|j| j.norm()).collect(),
+                )
+            }
+            _ => (Vec::new(), Vec::new()),
+        };
+        let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
+        let momentum = it.momenta(&dynamics);
+        let kinetic_energy = momentum
+            .iter()
+            .zip(&it.nodes)
+            .map(|(p, node)| {
+                let mr = problem.system.reduced_mass(node);
+                let p = nalgebra::DVector::from_column_slice(p);
+                let w = mr
+                    .cholesky()
+                    .map(|c| c.solve(&p))
+                    .unwrap_or_else(|| p.clone());
+                0.5 * p.dot(&w)
+            })
+            .collect();
+        SolutionFile {
+            scenario: scenario.to_string(),
+            criterion: solution.criterion.clone(),
+            status: solution.status.to_string(),
+            objective: solution.objective,
+            iterations: solution.iterations,
+            solve_seconds: solution.solve_seconds,
+            dt,
+            n,
+            joints: joint_names.to_vec(),
+            t: (0..=n).map(|k| k as f64 * dt).collect(),
+            u: it.u.clone(),
+            tau: it.tau.clone(),
+            tip,
+            criteria: evaluate_criteria(problem, it, &CRITERION_NAMES)
+                .into_iter()
+                .collect(),
+            momentum,
+            kinetic_energy,
+            jerk_t,
+            jerk,
+            residuals,
+            starts: Starts {
+                tried: solution.starts.tried,
+                converged: solution.starts.converged,
+                reached_best: solution.starts.reached_best,
+                best: solution.starts.best,
+                objectives: solution
+                    .starts
+                    .objectives
+                    .iter()
+                    .map(|o| o.is_finite().then_some(*o))
+                    .collect(),
+            },
+            history: solution.history.iter().map(history_row).collect(),
+        }
+    }
+
+    /// Writes the file atomically (a temporary file renamed into place).
+    pub fn write(&self, path: &Path) -> Result<(), SolutionFileError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| SolutionFileError::Format {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        write_atomically(path, text.as_bytes())
+    }
+
+    /// Reads and checks a solution file.
+    pub fn read(path: &Path) -> Result<Self, SolutionFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SolutionFileError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks the text of a solution file; `path` names it in errors.
+    pub fn parse(text: &str, path: &str) -> Result<Self, SolutionFileError> {
+        let file: SolutionFile =
+            serde_json::from_str(text).map_err(|e| SolutionFileError::Format {
+                path: path.to_string(),
+                message: e.to_string(),
+            })?;
+        file.check(path)?;
+        Ok(file)
+    }
+
+    fn check(&self, path: &str) -> Result<(), SolutionFileError> {
+        let bad = |field: &str, message: String| SolutionFileError::Inconsistent {
+            path: path.to_string(),
+            field: field.to_string(),
+            message,
+        };
+        let d = self.joints.len();
+        if self.t.len() != self.n + 1 {
+            return Err(bad(
+                "t",
+                format!("has {} entries, N + 1 = {}", self.t.len(), self.n + 1),
+            ));
+        }
+        if self.u.len() != self.n + 1 || self.u.iter().any(|r| r.len() != d) {
+            return Err(bad(
+                "u",
+                format!("needs N + 1 = {} rows of {d}", self.n + 1),
+            ));
+        }
+        if self.tau.len() != self.n || self.tau.iter().any(|r| r.len() != d) {
+            return Err(bad("tau", format!("needs N = {} rows of {d}", self.n)));
+        }
+        if !self.tip.is_empty()
+            && (self.tip.len() != self.n + 1 || self.tip.iter().any(|r| r.len() != 3))
+        {
+            return Err(bad(
+                "tip",
+                format!("needs N + 1 = {} rows of 3", self.n + 1),
+            ));
+        }
+        let finite = self
+            .u
+            .iter()
+            .chain(&self.tau)
+            .chain(&self.tip)
+            .flatten()
+            .chain(&self.t)
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(bad("u/tau/tip/t", "holds a non-finite number".into()));
+        }
+        Ok(())
+    }
+}
+
+fn history_row(r: &IterationRecord) -> HistoryRow {
+    HistoryRow {
+        iteration: r.iteration,
+        objective: r.objective,
+        inf_pr: r.inf_pr,
+        inf_du: r.inf_du,
+        mu: r.mu,
+        restoration: r.restoration,
+    }
+}
+
+/// Writes `bytes` to a temporary file beside `path` and renames it into place, so that a
+/// crash never leaves a half-written file.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SolutionFileError> {
+    let io = |source| SolutionFileError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}

@@ -1,0 +1,238 @@
+//! The scenario file format (TOML), as serde structs. Unknown fields are errors.
+//!
+//! The schema is separate from the model types: [`super::convert`] turns it into a
+//! [`crate::ocp::OptimalControlProblem`], and that is where validation lives.
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name (default: the file's stem).
+    pub name: Option<String>,
+    /// One sentence on what the scenario is.
+    pub description: Option<String>,
+    /// Gravitational acceleration in the world frame [m/s^2] (default 0, 0, -9.81).
+    pub gravity: Option<[f64; 3]>,
+    /// The bodies.
+    pub bodies: Vec<BodySpec>,
+    /// The joints (one per body; together a tree on the base).
+    pub joints: Vec<JointSpec>,
+    /// Time grid.
+    pub time: TimeSpec,
+    /// Boundary conditions.
+    #[serde(default)]
+    pub boundary: BoundarySpec,
+    /// Final condition (none: free end).
+    pub target: Option<TargetSpec>,
+    /// Defaults for the joint torques.
+    #[serde(default)]
+    pub controls: ControlsSpec,
+    /// What to minimise.
+    pub criterion: CriterionSpec,
+    /// Ipopt and multi-start settings.
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+/// A rigid body.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Unique name.
+    pub name: String,
+    /// Its shape (in its geometry frame, extending along +e_2 from the origin).
+    pub shape: ShapeSpec,
+    /// Density [kg/m^3] (give this or `mass`).
+    pub density: Option<f64>,
+    /// Mass [kg] (give this or `density`).
+    pub mass: Option<f64>,
+}
+
+/// A body's shape.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Solid cylinder along e_2.
+    Cylinder {
+        /// Length [m].
+        length: f64,
+        /// Radius [m].
+        radius: f64,
+    },
+    /// Solid cone along e_2, base at the origin (apex first when `apex_first`).
+    Cone {
+        /// Height [m].
+        length: f64,
+        /// Base radius [m].
+        radius: f64,
+        /// Apex at the origin instead of the base.
+        #[serde(default)]
+        apex_first: bool,
+    },
+    /// Solid box with edges (a1, a2, a3), spanning [0, a2] along e_2.
+    Box {
+        /// Edge lengths [m].
+        size: [f64; 3],
+    },
+    /// Solid sphere centred at the origin.
+    Sphere {
+        /// Radius [m].
+        radius: f64,
+    },
+    /// Mass properties given directly (the body's `mass` is required).
+    Given {
+        /// Centre of mass in the geometry frame [m].
+        centre_of_mass: [f64; 3],
+        /// Inertia tensor about the centre of mass, geometry frame [kg m^2].
+        inertia: [[f64; 3]; 3],
+        /// The distal end (next joint, default target point) [m]; default the centre of mass.
+        distal_end: Option<[f64; 3]>,
+    },
+}
+
+/// One value per degree of freedom, or one value for a one-degree-of-freedom joint.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PerDof<T> {
+    /// A single value.
+    One(T),
+    /// One value per degree of freedom.
+    Many(Vec<T>),
+}
+
+/// A joint.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// Unique name.
+    pub name: String,
+    /// `revolute`, `universal`, `spherical` or `fixed`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Parent body's name, or `base`.
+    pub parent: String,
+    /// Child body's name.
+    pub child: String,
+    /// Axis (revolute) or first axis (universal), in the parent's geometry frame.
+    pub axis: Option<[f64; 3]>,
+    /// Second axis of a universal joint, in the child's geometry frame.
+    pub second_axis: Option<[f64; 3]>,
+    /// Joint point on the parent [m] (default: the parent's distal end; the origin for the base).
+    pub parent_point: Option<[f64; 3]>,
+    /// Joint point on the child [m] (default: the child's geometry origin).
+    pub child_point: Option<[f64; 3]>,
+    /// Names of the joint's angles (default: the joint's name, or name_1, name_2, ...).
+    pub dof_names: Option<Vec<String>>,
+    /// Angle bounds [deg], [lower, upper] per degree of freedom (default unbounded).
+    pub bounds_deg: Option<PerDof<[f64; 2]>>,
+    /// Torque bounds [N m] per degree of freedom (default from [controls]).
+    pub torque_bounds: Option<PerDof<[f64; 2]>>,
+    /// Initial angle(s) [deg] (default 0).
+    pub initial_deg: Option<PerDof<f64>>,
+    /// Linear spring stiffness [N m/rad] (default 0).
+    pub stiffness: Option<PerDof<f64>>,
+    /// Linear damping [N m s/rad] (default 0).
+    pub damping: Option<PerDof<f64>>,
+    /// Spring rest angle(s) [deg] (default 0).
+    pub rest_deg: Option<PerDof<f64>>,
+}
+
+/// The time grid.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Final time T [s].
+    pub duration: f64,
+    /// Number N of intervals.
+    pub intervals: usize,
+}
+
+/// A momentum condition: `"rest"` (zero), `"free"`, or the values [N m s].
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum MomentumSpec {
+    /// `rest` or `free`.
+    Keyword(String),
+    /// Given generalised momenta.
+    Values(Vec<f64>),
+}
+
+/// Boundary conditions.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    /// pi_0 (default rest).
+    pub initial_momentum: Option<MomentumSpec>,
+    /// pi_N (default rest).
+    pub final_momentum: Option<MomentumSpec>,
+    /// Whether u_0 is free within the bounds (default false).
+    #[serde(default)]
+    pub initial_free: bool,
+}
+
+/// The final condition: a body point at a position, or a configuration.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// Body carrying the point.
+    pub body: Option<String>,
+    /// The point in the body's geometry frame [m] (default: its distal end).
+    pub point: Option<[f64; 3]>,
+    /// Where the point must be at t_N [m].
+    pub position: Option<[f64; 3]>,
+    /// Or: the final joint angles [deg].
+    pub configuration_deg: Option<Vec<f64>>,
+}
+
+/// Torque defaults.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlsSpec {
+    /// Torque bounds [N m] for every joint without its own (default unbounded).
+    pub torque_bounds: Option<[f64; 2]>,
+}
+
+/// One weighted term of a criterion.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TermSpec {
+    /// Criterion name.
+    pub name: String,
+    /// Weight (default 1).
+    pub weight: Option<f64>,
+}
+
+/// The criterion: one name or weighted terms.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriterionSpec {
+    /// A single criterion.
+    pub name: Option<String>,
+    /// Or a weighted sum.
+    pub terms: Option<Vec<TermSpec>>,
+    /// The body point of the Cartesian jerk criteria (default: the target's point).
+    pub jerk_body: Option<String>,
+    /// The point on `jerk_body` [m] (default: its distal end).
+    pub jerk_point: Option<[f64; 3]>,
+}
+
+/// Solver settings.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Ipopt's tol (default 1e-8).
+    pub tol: Option<f64>,
+    /// Ipopt's max_iter (default 3000).
+    pub max_iter: Option<usize>,
+    /// Ipopt's print_level (default 0).
+    pub print_level: Option<i32>,
+    /// Number of starts of the multi-start (default 1).
+    pub starts: Option<usize>,
+    /// Seed of the random starts (default 1).
+    pub seed: Option<u64>,
+    /// Any further Ipopt option by name.
+    #[serde(default)]
+    pub options: BTreeMap<String, toml::Value>,
+}
