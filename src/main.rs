@@ -1,2 +1,6 @@
-//! The `dmocc` command line.
-fn main() {}
+//! The `dmocc` command line. Thin: every command is a few calls into the library.
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::run()
+}

@@ -51,7 +51,8 @@ enum FinalRows {
 /// How the NLP is scaled (spec section 3a).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalingFactors {
-    /// Objective factor (1 / |J(x_0)|).
+    /// Objective factor 1 / max(|J(x_0)|, max_i |dJ/dx_i(x_0)| s_i), with s_i = 1 rad for
+    /// angles and tau_ref for torques.
     pub objective: f64,
     /// Factor of the DEL and momentum rows, 1/(dt tau_ref).
     pub dynamics: f64,
@@ -255,13 +256,33 @@ impl Transcription {
             }
         }
         let f0 = self.problem.criterion.value(&self.context(), start).abs();
+        // The largest change of J that a unit change of one variable makes (1 rad, or
+        // tau_ref): for stiff criteria (the jerks) this exceeds |J| by orders of
+        // magnitude, and scaling by 1/|J| alone would put the scaled dual infeasibility's
+        // rounding floor above Ipopt's tol.
+        let mut grad = vec![0.0; self.layout.len()];
+        for (w, term) in &self.problem.criterion.terms {
+            let mut sink = DenseGradient {
+                layout: &self.layout,
+                values: &mut grad,
+                scale: *w,
+            };
+            term.gradient(&self.context(), start, &mut sink);
+        }
+        let tau_from = self.layout.u_count();
+        let sensitivity = grad
+            .iter()
+            .enumerate()
+            .map(|(i, g)| g.abs() * if i >= tau_from { tau_ref } else { 1.0 })
+            .fold(0.0f64, f64::max);
+        let f_ref = f0.max(sensitivity);
         let target = match &self.final_rows {
             FinalRows::Point { position, .. } => 1.0 / position.norm().max(1e-2),
             _ => 1.0,
         };
         ScalingFactors {
-            objective: if f0.is_finite() && f0 > 1e-300 {
-                1.0 / f0
+            objective: if f_ref.is_finite() && f_ref > 1e-300 {
+                1.0 / f_ref
             } else {
                 1.0
             },

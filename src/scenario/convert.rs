@@ -225,12 +225,14 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             },
             "spherical" => JointKind::Spherical,
             "fixed" => JointKind::Fixed,
-            other => return Err(ctx.err(
-                f("type"),
-                format!(
+            other => {
+                return Err(ctx.err(
+                    f("type"),
+                    format!(
                     "`{other}` is not a joint type: use revolute, universal, spherical or fixed"
                 ),
-            )),
+                ))
+            }
         };
         let dofs = kind.dofs();
         let parent_point = match js.parent_point {

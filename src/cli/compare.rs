@@ -1,0 +1,122 @@
+//! `dmocc compare`: the four criteria of the paper, solved and compared.
+use super::output::{load, with_criterion, write_solution};
+use super::progress::{install_interrupt_handler, interrupted, Progress};
+use super::{exit, status_code, Overrides};
+use dmocc::ocp::solve::solve;
+use dmocc::ocp::PAPER_CRITERIA;
+use dmocc::report::SolutionFile;
+use std::path::PathBuf;
+
+/// Arguments of `dmocc compare`.
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// The scenario file (TOML); its criterion is replaced by each compared one.
+    scenario: PathBuf,
+    /// Output folder (default out/<scenario name>): DIR/<criterion>/solution.json, ...
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The criteria to compare (default the paper's four).
+    #[arg(long, value_delimiter = ',')]
+    criteria: Option<Vec<String>>,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// Runs `dmocc compare`.
+pub fn run(a: CompareArgs) -> u8 {
+    let base = match load(&a.scenario, None, &a.overrides) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::INPUT;
+        }
+    };
+    let names: Vec<String> = a
+        .criteria
+        .clone()
+        .unwrap_or_else(|| PAPER_CRITERIA.iter().map(|s| s.to_string()).collect());
+    let mut scenarios = Vec::new();
+    for name in &names {
+        let mut s = base.clone();
+        match with_criterion(&base, name) {
+            Ok(c) => s.problem.criterion = c,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return exit::INPUT;
+            }
+        }
+        scenarios.push(s);
+    }
+    install_interrupt_handler();
+    let dir = a.out.unwrap_or_else(|| super::default_out(&base.name));
+    let mut files: Vec<SolutionFile> = Vec::new();
+    let mut worst = exit::SUCCESS;
+    for (name, s) in names.iter().zip(&scenarios) {
+        let mut progress = Progress::new(name, a.overrides.quiet);
+        let result = solve(&s.problem, None, &s.options, &mut |k, r| {
+            progress.update(k, r)
+        });
+        progress.finish();
+        let sol = match result {
+            Ok(sol) => sol,
+            Err(e) => {
+                eprintln!("error: {name}: {e}");
+                worst = worst.max(exit::EVALUATION);
+                continue;
+            }
+        };
+        match write_solution(&dir.join(name), s, &sol) {
+            Ok(f) => {
+                println!(
+                    "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",
+                    sol.status.to_string(),
+                    sol.objective,
+                    sol.iterations,
+                    sol.solve_seconds,
+                    sol.starts.reached_best,
+                    sol.starts.tried
+                );
+                files.push(f);
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                worst = worst.max(exit::OTHER);
+            }
+        }
+        let code = status_code(sol.status);
+        if code != exit::SUCCESS {
+            worst = worst.max(code);
+        }
+        if interrupted() {
+            break;
+        }
+    }
+    println!();
+    println!("{}", cross_table(&files));
+    println!("wrote {}/<criterion>/solution.json", dir.display());
+    worst
+}
+
+/// Every solution evaluated under every compared criterion; `*` marks each column's minimum.
+fn cross_table(files: &[SolutionFile]) -> String {
+    let names: Vec<&str> = files.iter().map(|f| f.criterion.as_str()).collect();
+    let mut out = format!("{:<20}", "solution \\ value of");
+    for n in &names {
+        out.push_str(&format!(" {n:>20}"));
+    }
+    out.push('\n');
+    for f in files {
+        out.push_str(&format!("{:<20}", f.criterion));
+        for n in &names {
+            let v = f.criteria.get(*n).copied().unwrap_or(f64::NAN);
+            let min = files
+                .iter()
+                .filter_map(|g| g.criteria.get(*n))
+                .fold(f64::INFINITY, |a, b| a.min(*b));
+            let mark = if v == min { "*" } else { " " };
+            out.push_str(&format!(" {v:>19.6e}{mark}"));
+        }
+        out.push('\n');
+    }
+    out
+}

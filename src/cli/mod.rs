@@ -1,0 +1,129 @@
+//! The `dmocc` command line: thin commands over the library.
+mod check;
+mod compare;
+mod output;
+mod progress;
+mod simulate;
+mod solve;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit codes, one per outcome (documented in `dmocc --help`).
+pub mod exit {
+    /// Ipopt's Solve_Succeeded (every start converged or the best did).
+    pub const SUCCESS: u8 = 0;
+    /// Bad input: a scenario, solution or torque file that cannot be used.
+    pub const INPUT: u8 = 1;
+    /// Bad command line (clap's own code).
+    pub const USAGE: u8 = 2;
+    /// Solved_To_Acceptable_Level: converged to Ipopt's looser acceptable tolerance.
+    pub const ACCEPTABLE: u8 = 3;
+    /// Infeasible_Problem_Detected.
+    pub const INFEASIBLE: u8 = 4;
+    /// Maximum_Iterations_Exceeded or Maximum_CpuTime_Exceeded.
+    pub const LIMIT: u8 = 5;
+    /// Restoration_Failed, Search_Direction_Becomes_Too_Small, Diverging_Iterates or
+    /// Error_In_Step_Computation.
+    pub const NO_PROGRESS: u8 = 6;
+    /// User_Requested_Stop (Ctrl-C).
+    pub const INTERRUPTED: u8 = 7;
+    /// Invalid_Number_Detected or a callback that failed (evaluation error).
+    pub const EVALUATION: u8 = 8;
+    /// Any other Ipopt failure, or a simulation that did not converge.
+    pub const OTHER: u8 = 9;
+}
+
+const EXIT_CODES: &str = "\
+Exit status:
+  0  Solve_Succeeded
+  1  bad input (scenario, solution or torque file): the message names file, field and fix
+  2  bad command line
+  3  Solved_To_Acceptable_Level
+  4  Infeasible_Problem_Detected
+  5  Maximum_Iterations_Exceeded / Maximum_CpuTime_Exceeded
+  6  Restoration_Failed / Search_Direction_Becomes_Too_Small / Diverging_Iterates / Error_In_Step_Computation
+  7  User_Requested_Stop (Ctrl-C: the iterate reached is written)
+  8  Invalid_Number_Detected or an evaluation error in a callback
+  9  any other failure (other Ipopt statuses, a simulation that does not converge)
+A failed solve still writes its last iterate with its status.";
+
+/// Structure-preserving optimal control of constrained multibody systems (DMOCC).
+#[derive(Parser, Debug)]
+#[command(name = "dmocc", version, about, after_help = EXIT_CODES)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve a scenario; writes DIR/solution.json and DIR/trajectory.csv.
+    Solve(solve::SolveArgs),
+    /// Solve the four criteria of the paper and compare them (Table 2, cross table).
+    Compare(compare::CompareArgs),
+    /// Run the forward variational integrator from a torque file (a solution.json works).
+    Simulate(simulate::SimulateArgs),
+    /// Validate a scenario without solving and print the model summary.
+    Check(check::CheckArgs),
+}
+
+/// Common overrides of a scenario.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Overrides {
+    /// Number of time intervals N (overrides time.intervals).
+    #[arg(long)]
+    intervals: Option<usize>,
+    /// Number of starts of the multi-start (overrides solver.starts).
+    #[arg(long)]
+    starts: Option<usize>,
+    /// Do not show progress.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// Runs the command line and returns the process's exit code.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::SUCCESS
+            });
+        }
+    };
+    let code = match cli.command {
+        Command::Solve(a) => solve::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Check(a) => check::run(a),
+    };
+    ExitCode::from(code)
+}
+
+/// The exit code of an Ipopt status.
+pub fn status_code(status: dmocc::ipopt::Status) -> u8 {
+    use dmocc::ipopt::Status::*;
+    match status {
+        Succeeded => exit::SUCCESS,
+        SolvedToAcceptableLevel => exit::ACCEPTABLE,
+        InfeasibleProblemDetected => exit::INFEASIBLE,
+        MaximumIterationsExceeded | MaximumCpuTimeExceeded => exit::LIMIT,
+        RestorationFailed
+        | SearchDirectionBecomesTooSmall
+        | DivergingIterates
+        | ErrorInStepComputation => exit::NO_PROGRESS,
+        UserRequestedStop => exit::INTERRUPTED,
+        InvalidNumberDetected => exit::EVALUATION,
+        _ => exit::OTHER,
+    }
+}
+
+/// The default output folder of a scenario: out/<scenario name>.
+pub fn default_out(name: &str) -> PathBuf {
+    PathBuf::from("out").join(name)
+}

@@ -1,0 +1,147 @@
+//! Loading scenarios with command-line overrides, warm starts, and writing results.
+use super::Overrides;
+use dmocc::ocp::checks::residuals;
+use dmocc::ocp::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
+use dmocc::ocp::solve::OcpSolution;
+use dmocc::ocp::{Iterate, Transcription};
+use dmocc::report::solution_file::write_atomically;
+use dmocc::report::SolutionFile;
+use dmocc::scenario::{self, Scenario};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Loads a scenario and applies the overrides; the error is ready to print.
+pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scenario, String> {
+    let mut s = scenario::load(path).map_err(|e| e.to_string())?;
+    if let Some(n) = o.intervals {
+        if !(4..=1_000_000).contains(&n) {
+            return Err(format!("--intervals {n}: N must be between 4 and 1000000"));
+        }
+        s.problem.intervals = n;
+    }
+    if let Some(k) = o.starts {
+        if !(1..=10_000).contains(&k) {
+            return Err(format!("--starts {k}: give 1 to 10000 starts"));
+        }
+        s.options.starts = k;
+    }
+    if let Some(name) = criterion {
+        s.problem.criterion = with_criterion(&s, name)?;
+    }
+    Ok(s)
+}
+
+/// The scenario's problem with another single criterion.
+pub fn with_criterion(s: &Scenario, name: &str) -> Result<Criterion, String> {
+    criterion_by_name(name, s.point.as_ref())
+        .map(Criterion::single)
+        .ok_or_else(|| {
+            if CRITERION_NAMES.contains(&name) {
+                format!("--criterion {name}: {}: the scenario has no body point for it (give [target] with body and position)", s.file)
+            } else {
+                format!("--criterion {name}: not a criterion; use one of {}", CRITERION_NAMES.join(", "))
+            }
+        })
+}
+
+/// A warm start from a solution file, resampled to the scenario's N when it differs
+/// (u linear in time, tau sampled at the interval midpoints).
+pub fn warm_start(s: &Scenario, path: &Path) -> Result<Iterate, String> {
+    let f = SolutionFile::read(path).map_err(|e| e.to_string())?;
+    let d = s.problem.dofs();
+    if f.joints.len() != d {
+        return Err(format!(
+            "{}: field `joints`: the solution has {} joint angles, the scenario {d}",
+            path.display(),
+            f.joints.len()
+        ));
+    }
+    let n = s.problem.intervals;
+    let t_end = f.t[f.n];
+    let sample_u = |t: f64| -> Vec<f64> {
+        let x = (t / t_end * f.n as f64).clamp(0.0, f.n as f64);
+        let k = (x.floor() as usize).min(f.n - 1);
+        let a = x - k as f64;
+        (0..d)
+            .map(|i| (1.0 - a) * f.u[k][i] + a * f.u[k + 1][i])
+            .collect()
+    };
+    let mut u: Vec<Vec<f64>> = (0..=n)
+        .map(|k| sample_u(k as f64 / n as f64 * t_end))
+        .collect();
+    u[0] = s.problem.initial.u.clone();
+    let tau = (0..n)
+        .map(|k| {
+            let x = ((k as f64 + 0.5) / n as f64 * f.n as f64).floor() as usize;
+            f.tau[x.min(f.n - 1)].clone()
+        })
+        .collect();
+    Ok(Iterate::new(&s.problem, u, tau))
+}
+
+/// Writes DIR/solution.json and DIR/trajectory.csv; returns the solution file.
+pub fn write_solution(dir: &Path, s: &Scenario, sol: &OcpSolution) -> Result<SolutionFile, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).map_err(|e| e.to_string())?;
+    let res = residuals(&nlp, &sol.trajectory);
+    let file = SolutionFile::new(&s.name, &s.problem, sol, &s.dof_names, res);
+    file.write(&dir.join("solution.json"))
+        .map_err(|e| e.to_string())?;
+    write_trajectory_csv(&dir.join("trajectory.csv"), s, &sol.trajectory)
+        .map_err(|e| e.to_string())?;
+    Ok(file)
+}
+
+/// trajectory.csv: one row per node: t, joint angles, torques (of the interval starting
+/// there; empty at t_N), the target point, kinetic, potential and total energy.
+pub fn write_trajectory_csv(
+    path: &Path,
+    s: &Scenario,
+    it: &Iterate,
+) -> Result<(), dmocc::report::SolutionFileError> {
+    let system = &s.problem.system;
+    let dynamics = dmocc::mechanics::ReducedDynamics::new(system);
+    let momenta = it.momenta(&dynamics);
+    let point = match &s.problem.target {
+        dmocc::ocp::Target::Point { point, .. } => Some(point),
+        _ => None,
+    };
+    let mut out = String::from("t");
+    for j in &s.dof_names {
+        let _ = write!(out, ",{j}_rad");
+    }
+    for j in &s.dof_names {
+        let _ = write!(out, ",tau_{j}_Nm");
+    }
+    if point.is_some() {
+        out.push_str(",tip_x_m,tip_y_m,tip_z_m");
+    }
+    out.push_str(",kinetic_J,potential_J,energy_J\n");
+    for (k, node) in it.nodes.iter().enumerate() {
+        let _ = write!(out, "{}", k as f64 * it.dt);
+        for v in &it.u[k] {
+            let _ = write!(out, ",{v}");
+        }
+        for i in 0..s.dof_names.len() {
+            match it.tau.get(k) {
+                Some(t) => {
+                    let _ = write!(out, ",{}", t[i]);
+                }
+                None => out.push(','),
+            }
+        }
+        if let Some(p) = point {
+            let x = p.position(node.q.as_slice());
+            let _ = write!(out, ",{},{},{}", x[0], x[1], x[2]);
+        }
+        let mr = system.reduced_mass(node);
+        let pk = nalgebra::DVector::from_column_slice(&momenta[k]);
+        let kinetic = mr
+            .cholesky()
+            .map(|c| 0.5 * pk.dot(&c.solve(&pk)))
+            .unwrap_or(f64::NAN);
+        let v = system.potential(node.q.as_slice()) + system.spring_energy(&it.u[k]);
+        let _ = writeln!(out, ",{kinetic},{v},{}", kinetic + v);
+    }
+    write_atomically(path, out.as_bytes())
+}

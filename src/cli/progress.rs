@@ -1,0 +1,69 @@
+//! Live progress on stderr and Ctrl-C as a clean stop.
+use dmocc::ipopt::IterationRecord;
+use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Once;
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+static HANDLER: Once = Once::new();
+
+/// Installs the Ctrl-C handler (once): it asks the running solve to stop at its next
+/// iteration; the iterate reached is then written.
+pub fn install_interrupt_handler() {
+    HANDLER.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                // A second Ctrl-C: leave at once.
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: stopping Ipopt at its next iteration (Ctrl-C again to quit)");
+        });
+    });
+}
+
+/// Whether Ctrl-C was pressed.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// A one-line live display of Ipopt's progress.
+pub struct Progress {
+    label: String,
+    live: bool,
+}
+
+impl Progress {
+    /// Live on a terminal unless `quiet`.
+    pub fn new(label: &str, quiet: bool) -> Self {
+        Progress {
+            label: label.to_string(),
+            live: !quiet && std::io::stderr().is_terminal(),
+        }
+    }
+
+    /// Shows one iteration; returns false when the solve should stop (Ctrl-C).
+    pub fn update(&mut self, start: usize, r: &IterationRecord) -> bool {
+        if self.live {
+            eprint!(
+                "\r{:<22} start {:>2}  iter {:>4}  objective {:>13.6e}  inf_pr {:>8.1e}  inf_du {:>8.1e}{}\x1b[K",
+                self.label,
+                start + 1,
+                r.iteration,
+                r.objective,
+                r.inf_pr,
+                r.inf_du,
+                if r.restoration { "  (restoration)" } else { "" }
+            );
+            let _ = std::io::stderr().flush();
+        }
+        !interrupted()
+    }
+
+    /// Ends the live line.
+    pub fn finish(&mut self) {
+        if self.live {
+            eprint!("\r\x1b[K");
+            let _ = std::io::stderr().flush();
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! `dmocc solve`.
+use super::output::{load, warm_start, write_solution};
+use super::progress::{install_interrupt_handler, Progress};
+use super::{exit, status_code, Overrides};
+use dmocc::ocp::solve::solve;
+use std::path::PathBuf;
+
+/// Arguments of `dmocc solve`.
+#[derive(clap::Args, Debug)]
+pub struct SolveArgs {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// Solve this criterion instead of the scenario's (min_effort, min_torque_change,
+    /// min_kinetic_energy, min_jerk, min_angular_jerk, min_jerk_interior).
+    #[arg(long)]
+    criterion: Option<String>,
+    /// Output folder (default out/<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Start from this solution file (resampled when its N differs).
+    #[arg(long)]
+    warm_start: Option<PathBuf>,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// Runs `dmocc solve`.
+pub fn run(a: SolveArgs) -> u8 {
+    let s = match load(&a.scenario, a.criterion.as_deref(), &a.overrides) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::INPUT;
+        }
+    };
+    let start = match &a.warm_start {
+        Some(p) => match warm_start(&s, p) {
+            Ok(it) => Some(it),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return exit::INPUT;
+            }
+        },
+        None => None,
+    };
+    install_interrupt_handler();
+    let name = s.problem.criterion.name();
+    let mut progress = Progress::new(&name, a.overrides.quiet);
+    let result = solve(&s.problem, start.as_ref(), &s.options, &mut |k, r| {
+        progress.update(k, r)
+    });
+    progress.finish();
+    let sol = match result {
+        Ok(sol) => sol,
+        Err(e) => {
+            eprintln!("error: {}: {e}", s.file);
+            return exit::EVALUATION;
+        }
+    };
+    let dir = a
+        .out
+        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+    let file = match write_solution(&dir, &s, &sol) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::OTHER;
+        }
+    };
+    println!(
+        "{name}: {}  objective {:.10e}  iterations {}  time {:.3} s  starts {}/{} reached the best",
+        sol.status,
+        sol.objective,
+        sol.iterations,
+        sol.solve_seconds,
+        sol.starts.reached_best,
+        sol.starts.tried
+    );
+    let r = &file.residuals;
+    println!(
+        "  residuals: DEL {:.1e}, pi_0 {:.1e}, pi_N {:.1e}, target {:.1e} m, bounds {:.1e}, g(q) {:.1e}",
+        r.del_max, r.initial_momentum, r.final_momentum, r.target, r.bound_violation, r.holonomic
+    );
+    println!("  wrote {}/solution.json and trajectory.csv", dir.display());
+    status_code(sol.status)
+}
