@@ -86,11 +86,26 @@ pub fn simulate(
     let target = DVector::from_column_slice(pi0);
     let zero = DVector::zeros(d);
     for step in 0..torques.len() {
-        let mut guess: Vec<f64> = if step == 0 {
-            u0.to_vec()
+        // The momentum at the current node: given at t_0, the right transform after.
+        let pi_now = if step == 0 {
+            target.clone()
         } else {
-            (0..d).map(|i| 2.0 * u[step][i] - u[step - 1][i]).collect()
+            let at = Neighbourhood {
+                nodes: [Some(&nodes[step - 1]), Some(&nodes[step]), None],
+                u: [Some(&u[step - 1]), Some(&u[step]), None],
+                tau: [Some(&torques[step - 1]), None],
+            };
+            dynamics.evaluate(&right, &at).value
         };
+        let mut guess = predictor(
+            system,
+            &dynamics,
+            &nodes[step],
+            &u[step],
+            &pi_now,
+            &torques[step],
+            dt,
+        );
         let mut last_step = f64::INFINITY;
         let mut converged = false;
         for _ in 0..settings.max_iterations {
@@ -154,6 +169,34 @@ pub fn simulate(
         momentum.push(dynamics.evaluate(&right, &at).value.as_slice().to_vec());
     }
     Ok(Trajectory { dt, u, momentum })
+}
+
+/// The explicit predictor of u_{n+1} from the left transform linearised at u_n:
+/// P^T M P (u_{n+1} - u_n)/dt = pi_n + dt/2 (tau_n - P^T grad V - K (u_n - u_r)).
+/// It starts Newton in the basin of the physical root even for large steps, where the
+/// implicit step has several roots.
+fn predictor(
+    system: &MultibodySystem,
+    dynamics: &ReducedDynamics,
+    node: &NodalKinematics,
+    u: &[f64],
+    pi: &DVector<f64>,
+    tau: &[f64],
+    dt: f64,
+) -> Vec<f64> {
+    let mut force =
+        DVector::from_column_slice(tau) - node.jacobian.tr_mul(&dynamics.potential_gradient);
+    for i in 0..u.len() {
+        force[i] -= dynamics.stiffness[i] * (u[i] - dynamics.rest[i]);
+    }
+    let rhs = pi + force * (0.5 * dt);
+    match system.reduced_mass(node).cholesky() {
+        Some(c) => {
+            let v = c.solve(&rhs);
+            u.iter().zip(v.iter()).map(|(a, b)| a + dt * b).collect()
+        }
+        None => u.to_vec(),
+    }
 }
 
 impl MultibodySystem {

@@ -1,0 +1,155 @@
+//! The transcription's exact first and second derivatives against central differences,
+//! with the Ipopt layer's derivative checker, for every criterion at random points (and
+//! with u_0 free and joint springs and dampers on, so that every code path is covered).
+//! The check runs on the scaled NLP (objective and rows multiplied by the factors Ipopt
+//! is given), where every entry is of order one and the checker's relative error
+//! |a - fd| / max(1, |fd|) is meaningful.
+use dmocc::ipopt::{check_derivatives, CheckSettings, Problem};
+use dmocc::mechanics::JointSprings;
+use dmocc::ocp::index_finger::index_finger_problem;
+use dmocc::ocp::initial_guess::default_guess;
+use dmocc::ocp::{OptimalControlProblem, Transcription, CRITERION_NAMES};
+
+/// The NLP as Ipopt sees it after scaling: s_f f(x), s_r g_r(x).
+struct Scaled {
+    inner: Transcription,
+    objective: f64,
+    rows: Vec<f64>,
+}
+
+impl Scaled {
+    fn new(inner: Transcription) -> Self {
+        let s = inner.scaling().unwrap();
+        Scaled {
+            objective: s.objective,
+            rows: s.constraints.unwrap(),
+            inner,
+        }
+    }
+}
+
+impl Problem for Scaled {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.variable_bounds(l, u)
+    }
+    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        self.inner.constraint_bounds(l, u)
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        self.inner.initial_point(x)
+    }
+    fn objective(&mut self, x: &[f64], new_x: bool) -> Option<f64> {
+        self.inner.objective(x, new_x).map(|f| f * self.objective)
+    }
+    fn objective_gradient(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
+        let ok = self.inner.objective_gradient(x, new_x, g);
+        g.iter_mut().for_each(|v| *v *= self.objective);
+        ok
+    }
+    fn constraints(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
+        let ok = self.inner.constraints(x, new_x, g);
+        g.iter_mut().zip(&self.rows).for_each(|(v, s)| *v *= s);
+        ok
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.jacobian_structure()
+    }
+    fn jacobian_values(&mut self, x: &[f64], new_x: bool, v: &mut [f64]) -> bool {
+        let ok = self.inner.jacobian_values(x, new_x, v);
+        let rows: Vec<usize> = self
+            .inner
+            .jacobian_structure()
+            .iter()
+            .map(|&(r, _)| r)
+            .collect();
+        v.iter_mut().zip(rows).for_each(|(v, r)| *v *= self.rows[r]);
+        ok
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.hessian_structure()
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        new_x: bool,
+        sigma: f64,
+        lambda: &[f64],
+        v: &mut [f64],
+    ) -> bool {
+        let scaled: Vec<f64> = lambda.iter().zip(&self.rows).map(|(l, s)| l * s).collect();
+        self.inner
+            .hessian_values(x, new_x, sigma * self.objective, &scaled, v)
+    }
+}
+
+fn random_point(t: &Transcription, seed: u64) -> Vec<f64> {
+    let mut x = vec![0.0; t.num_variables()];
+    t.initial_point(&mut x);
+    let mut s = seed | 1;
+    for v in x.iter_mut() {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        *v += 0.3 * r * (0.05 + v.abs());
+    }
+    x
+}
+
+fn check(p: OptimalControlProblem, label: &str, seed: u64) {
+    let guess = default_guess(&p);
+    let mut nlp = Scaled::new(Transcription::new(p, &guess).unwrap());
+    let x = random_point(&nlp.inner, seed);
+    let m = nlp.num_constraints();
+    let lambda: Vec<f64> = (0..m)
+        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
+        .collect();
+    let settings = CheckSettings {
+        step: 1e-6,
+        tolerance: 1e-5,
+        ..CheckSettings::default()
+    };
+    let report = check_derivatives(&mut nlp, &x, &lambda, 0.8, &settings).unwrap();
+    println!("{label}: {report}");
+    assert!(report.is_ok(), "{label}: {report}");
+    assert!(
+        report.missing.is_empty(),
+        "{label}: entries missing from the sparsity"
+    );
+}
+
+#[test]
+fn every_criterion_has_exact_derivatives_at_random_points() {
+    for (k, name) in CRITERION_NAMES.iter().enumerate() {
+        let p = index_finger_problem(name, 10).unwrap();
+        check(p, name, 11 + k as u64);
+    }
+}
+
+#[test]
+fn free_initial_configuration_and_joint_springs_have_exact_derivatives() {
+    for (k, name) in ["min_kinetic_energy", "min_jerk", "min_effort"]
+        .iter()
+        .enumerate()
+    {
+        let mut p = index_finger_problem(name, 8).unwrap();
+        p.initial.free = true;
+        p.initial.u = vec![0.1, 0.2, 0.1];
+        p.system = p
+            .system
+            .clone()
+            .with_springs(JointSprings {
+                stiffness: vec![0.02, 0.01, 0.005],
+                damping: vec![1e-3, 5e-4, 2e-4],
+                rest: vec![0.1, 0.3, 0.2],
+            })
+            .unwrap();
+        check(p, &format!("{name}, u_0 free, springs"), 101 + k as u64);
+    }
+}
