@@ -1,0 +1,62 @@
+//! Joint torques over time, one panel per joint, one line per criterion (the paper's
+//! Figure 4).
+use super::{require, stacked_panels, FigureError, Panel};
+use crate::report::solution_file::SolutionFile;
+
+const FIGURE: &str = "joint_torques";
+
+/// Joint torques tau [N m] over time t [s], one panel per joint (named by the solution
+/// file's `joints`), one line per solution. The torques are constant on each interval
+/// [t_n, t_{n+1}] and drawn as steps.
+pub fn joint_torques(solutions: &[SolutionFile]) -> Result<String, FigureError> {
+    require(FIGURE, solutions)?;
+    let joints = &solutions[0].joints;
+    for s in solutions {
+        if s.joints.len() != joints.len() {
+            return Err(FigureError::field(
+                FIGURE,
+                s,
+                "joints",
+                format!(
+                    "has {} joints, the first solution {}",
+                    s.joints.len(),
+                    joints.len()
+                ),
+            ));
+        }
+        if s.tau.is_empty() || s.t.len() != s.tau.len() + 1 {
+            return Err(FigureError::field(
+                FIGURE,
+                s,
+                "tau",
+                format!(
+                    "needs {} rows (one per interval of t)",
+                    s.t.len().saturating_sub(1)
+                ),
+            ));
+        }
+    }
+    let panels: Vec<Panel> = joints
+        .iter()
+        .enumerate()
+        .map(|(j, name)| Panel {
+            title: format!("joint {} ({name})", j + 1),
+            x_desc: "t [s]".into(),
+            y_desc: format!("tau_{name} [N m]"),
+            log_y: false,
+            series: solutions
+                .iter()
+                .map(|s| {
+                    let pts = s
+                        .tau
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(n, row)| [(s.t[n], row[j]), (s.t[n + 1], row[j])])
+                        .collect();
+                    (s.criterion.clone(), pts)
+                })
+                .collect(),
+        })
+        .collect();
+    stacked_panels(FIGURE, "Joint torques", &panels, 300, solutions)
+}
