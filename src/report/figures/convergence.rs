@@ -19,6 +19,7 @@ pub fn convergence(solutions: &[SolutionFile]) -> Result<String, FigureError> {
         x_desc: "Ipopt iteration".into(),
         y_desc: y.into(),
         log_y: true,
+        x_integer: true,
         series: solutions
             .iter()
             .map(|s| {

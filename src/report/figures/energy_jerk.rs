@@ -6,7 +6,9 @@ use crate::report::solution_file::SolutionFile;
 const FIGURE: &str = "energy_jerk";
 
 /// Two panels: the kinetic energy [J] at every node over t [s], and the fingertip jerk
-/// magnitude |j| [m/s^3] over the centre times of the third differences (`jerk_t`).
+/// magnitude |j| [m/s^3] over the centre times of the third differences (`jerk_t`), on a
+/// logarithmic axis (the criteria's jerks differ by orders of magnitude; zero values, e.g.
+/// at rest, are left out).
 pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     require(FIGURE, solutions)?;
     for s in solutions {
@@ -41,6 +43,7 @@ pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError
             x_desc: "t [s]".into(),
             y_desc: "T [J]".into(),
             log_y: false,
+            x_integer: false,
             series: solutions
                 .iter()
                 .map(|s| {
@@ -50,10 +53,11 @@ pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError
                 .collect(),
         },
         Panel {
-            title: "fingertip jerk magnitude".into(),
+            title: "fingertip jerk magnitude (log scale)".into(),
             x_desc: "t [s]".into(),
             y_desc: "|jerk| [m/s^3]".into(),
-            log_y: false,
+            log_y: true,
+            x_integer: false,
             series: solutions
                 .iter()
                 .map(|s| {

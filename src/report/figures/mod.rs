@@ -174,6 +174,8 @@ pub(crate) struct Panel {
     pub y_desc: String,
     /// Logarithmic y axis (non-positive values are left out).
     pub log_y: bool,
+    /// Integer ticks on the x axis (iterations).
+    pub x_integer: bool,
     /// (criterion, points) of every series.
     pub series: Vec<(String, Vec<(f64, f64)>)>,
 }
@@ -235,6 +237,7 @@ pub(crate) fn stacked_panels(
                     .label_style((FONT, 14))
                     .axis_desc_style((FONT, 16))
                     .y_label_formatter(&|v| format!("{v:.0e}"))
+                    .x_label_formatter(&|v| x_tick(*v, panel.x_integer, x1 - x0))
                     .draw()
                     .map_err(|e| err(&e))?;
                 for (name, pts) in &panel.series {
@@ -276,7 +279,8 @@ pub(crate) fn stacked_panels(
                     .y_desc(panel.y_desc.as_str())
                     .label_style((FONT, 14))
                     .axis_desc_style((FONT, 16))
-                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .y_label_formatter(&|v| tick(*v, y1 - y0))
+                    .x_label_formatter(&|v| x_tick(*v, panel.x_integer, x1 - x0))
                     .draw()
                     .map_err(|e| err(&e))?;
                 for (name, pts) in &panel.series {
@@ -309,4 +313,38 @@ pub(crate) fn stacked_panels(
         root.present().map_err(|e| err(&e))?;
     }
     Ok(tag_series(svg, solutions))
+}
+
+/// A tick label: "0" for values that are zero up to rounding (relative to the axis span),
+/// plain decimals between 0.01 and 10^4, otherwise scientific notation.
+pub(crate) fn tick(v: f64, span: f64) -> String {
+    let a = v.abs();
+    if a <= 1e-9 * span.abs() || a == 0.0 {
+        "0".into()
+    } else if (1e-2..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0');
+        s.trim_end_matches('.').to_string()
+    } else {
+        let s = format!("{v:.2e}");
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = if m.contains('.') {
+                    m.trim_end_matches('0').trim_end_matches('.')
+                } else {
+                    m
+                };
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
+    }
+}
+
+fn x_tick(v: f64, integer: bool, span: f64) -> String {
+    if integer {
+        format!("{v:.0}")
+    } else {
+        tick(v, span)
+    }
 }

@@ -172,7 +172,7 @@ pub fn snapshots(
                 .collect()
         })
         .collect();
-    let (label_w, top, cell_w, cell_h, bottom) = (150.0, 60.0, 160.0, 150.0, 40.0);
+    let (label_w, top, cell_w, cell_h, bottom) = (140.0, 60.0, 162.0, 150.0, 40.0);
     let view = View::fit(
         chains.iter().flatten().flatten().copied(),
         cell_w - 10.0,
@@ -184,7 +184,7 @@ pub fn snapshots(
     svg_open(&mut out, width, height);
     let _ = writeln!(
         out,
-        "<text x=\"{:.0}\" y=\"26\" font-size=\"20\" text-anchor=\"middle\">Finger configurations at t = 0, T/3, 2T/3, T</text>",
+        "<text x=\"{:.0}\" y=\"20\" font-size=\"18\" text-anchor=\"middle\">Finger configurations at t = 0, T/3, 2T/3, T</text>",
         width / 2.0
     );
     let t_end = solutions[0].t.last().copied().unwrap_or(0.0);
@@ -193,7 +193,7 @@ pub fn snapshots(
         let n = nodes[0][c];
         let _ = writeln!(
             out,
-            "<text x=\"{x:.1}\" y=\"52\" font-size=\"14\" text-anchor=\"middle\">t = {frac} (node {n}, {:.2} s)</text>",
+            "<text x=\"{x:.1}\" y=\"40\" font-size=\"14\" text-anchor=\"middle\">t = {frac}</text>\n<text x=\"{x:.1}\" y=\"55\" font-size=\"12\" text-anchor=\"middle\">({:.2} s, node {n})</text>",
             solutions[0].t[n]
         );
     }
@@ -204,7 +204,7 @@ pub fn snapshots(
         let oy = top + cell_h * r as f64;
         let _ = writeln!(
             out,
-            "<text x=\"8\" y=\"{:.1}\" font-size=\"15\" fill=\"{hex}\" font-weight=\"bold\">{name}</text>",
+            "<text x=\"8\" y=\"{:.1}\" font-size=\"13\" fill=\"{hex}\" font-weight=\"bold\">{name}</text>",
             oy + cell_h / 2.0
         );
         for c in 0..4 {

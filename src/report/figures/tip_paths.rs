@@ -54,7 +54,7 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     let err = |e: &dyn std::fmt::Display| FigureError::plot(PATHS, e);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (FIGURE_WIDTH, 720)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (FIGURE_WIDTH, 750)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled("Fingertip paths and their logarithmic spirals", (FONT, 22))
@@ -82,8 +82,8 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
             .y_desc("z [m]")
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
-            .x_label_formatter(&|v| format!("{v:.3}"))
-            .y_label_formatter(&|v| format!("{v:.3}"))
+            .x_label_formatter(&|v| super::tick(*v, 1.0))
+            .y_label_formatter(&|v| super::tick(*v, 1.0))
             .draw()
             .map_err(|e| err(&e))?;
         for (k, s) in solutions.iter().enumerate() {
@@ -143,7 +143,7 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
             .map_err(|e| err(&e))?;
         root.draw(&Text::new(
             "thin lines: reference spirals r = r0 exp(b (theta - theta0)), pole at the MCP",
-            (80, 650),
+            (90, 725),
             (FONT, 14),
         ))
         .map_err(|e| err(&e))?;
@@ -185,6 +185,8 @@ pub fn spiral_differences(solutions: &[SolutionFile]) -> Result<String, FigureEr
             .configure_mesh()
             .x_desc("t [s]")
             .y_desc("|r - r_s(theta)| [mm]")
+            .y_label_formatter(&|v| super::tick(*v, d1))
+            .x_label_formatter(&|v| super::tick(*v, t1 - t0))
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
             .draw()

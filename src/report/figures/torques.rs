@@ -44,6 +44,7 @@ pub fn joint_torques(solutions: &[SolutionFile]) -> Result<String, FigureError> 
             x_desc: "t [s]".into(),
             y_desc: format!("tau_{name} [N m]"),
             log_y: false,
+            x_integer: false,
             series: solutions
                 .iter()
                 .map(|s| {
