@@ -35,12 +35,16 @@ fn inconsistent_arrays_are_named() {
     let mut s = synthetic("min_jerk", 3, 10);
     s.u[4].pop();
     let text = serde_json::to_string(&s).unwrap();
-    let msg = SolutionFile::parse(&text, "sol.json").unwrap_err().to_string();
+    let msg = SolutionFile::parse(&text, "sol.json")
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("field `u`"), "{msg}");
     let mut s = synthetic("min_jerk", 3, 10);
     s.tip[2] = vec![0.0, 1.0];
     let text = serde_json::to_string(&s).unwrap();
-    let msg = SolutionFile::parse(&text, "sol.json").unwrap_err().to_string();
+    let msg = SolutionFile::parse(&text, "sol.json")
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("field `tip`"), "{msg}");
 }
 
@@ -48,7 +52,9 @@ fn inconsistent_arrays_are_named() {
 fn a_malformed_value_is_located() {
     // serde_json names the line and column (not the field) of a value of the wrong type.
     let text = json_without("tau").replacen('{', "{\n  \"tau\": \"oops\",", 1);
-    let msg = SolutionFile::parse(&text, "sol.json").unwrap_err().to_string();
+    let msg = SolutionFile::parse(&text, "sol.json")
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("line 2"), "{msg}");
 }
 
@@ -57,12 +63,18 @@ fn figures_name_the_field_they_miss() {
     let mut sols = four();
     sols[2].history.clear();
     let msg = figures::convergence(&sols).unwrap_err().to_string();
-    assert!(msg.contains("min_kinetic_energy") && msg.contains("field `history`"), "{msg}");
+    assert!(
+        msg.contains("min_kinetic_energy") && msg.contains("field `history`"),
+        "{msg}"
+    );
 
     let mut sols = four();
     sols[1].tip.clear();
     let msg = figures::tip_paths(&sols).unwrap_err().to_string();
-    assert!(msg.contains("min_torque_change") && msg.contains("field `tip`"), "{msg}");
+    assert!(
+        msg.contains("min_torque_change") && msg.contains("field `tip`"),
+        "{msg}"
+    );
     let msg = figures::spiral_differences(&sols).unwrap_err().to_string();
     assert!(msg.contains("field `tip`"), "{msg}");
 
@@ -77,7 +89,9 @@ fn figures_name_the_field_they_miss() {
     assert!(msg.contains("field `kinetic_energy`"), "{msg}");
 
     let sols = four();
-    let msg = figures::snapshots(&sols, &FINGER_SEGMENT_LENGTHS[..2]).unwrap_err().to_string();
+    let msg = figures::snapshots(&sols, &FINGER_SEGMENT_LENGTHS[..2])
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("field `u`"), "{msg}");
 
     // A path whose start and end have the same polar angle: the spiral is undefined.
@@ -86,9 +100,15 @@ fn figures_name_the_field_they_miss() {
     let last = sols[0].tip.last_mut().unwrap();
     *last = first.iter().map(|v| v * 0.5).collect();
     let msg = figures::tip_paths(&sols).unwrap_err().to_string();
-    assert!(msg.contains("field `tip`") && msg.contains("theta_N = theta_0"), "{msg}");
+    assert!(
+        msg.contains("field `tip`") && msg.contains("theta_N = theta_0"),
+        "{msg}"
+    );
 
-    assert!(figures::joint_torques(&[]).unwrap_err().to_string().contains("no solutions"));
+    assert!(figures::joint_torques(&[])
+        .unwrap_err()
+        .to_string()
+        .contains("no solutions"));
 
     // Through write_figures: the error names the figure and the field.
     let mut sols = four();

@@ -56,7 +56,13 @@ fn tip_paths_have_equal_axis_scales() {
         .split('<')
         .find(|t| t.contains("class=\"series min_jerk\""))
         .unwrap();
-    let pts = tag.split("points=\"").nth(1).unwrap().split('"').next().unwrap();
+    let pts = tag
+        .split("points=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
     let xy: Vec<(f64, f64)> = pts
         .split_whitespace()
         .map(|p| {
@@ -92,7 +98,11 @@ fn joint_torques_one_panel_per_joint() {
     let svg = figures::joint_torques(&four()).unwrap();
     check("joint_torques", &svg);
     for c in PAPER {
-        assert_eq!(series(&svg, "series", c), 3, "{c}: one line per joint panel");
+        assert_eq!(
+            series(&svg, "series", c),
+            3,
+            "{c}: one line per joint panel"
+        );
     }
     for j in ["tau_alpha [N m]", "tau_beta [N m]", "tau_gamma [N m]"] {
         assert!(svg.contains(j), "missing axis label {j}");
@@ -144,7 +154,13 @@ fn animation_animates_the_finger() {
     // The polyline's points and cx, cy of 4 joint markers.
     assert_eq!(svg.matches("<animate ").count(), 1 + 2 * 4);
     // Every animation holds one value per node (31 nodes).
-    let values = svg.split("values=\"").nth(1).unwrap().split('"').next().unwrap();
+    let values = svg
+        .split("values=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
     assert_eq!(values.split(';').count(), 31);
 }
 
@@ -159,7 +175,10 @@ fn criteria_keep_their_colour_across_figures() {
         figures::convergence(&sols).unwrap(),
         figures::snapshots(&sols, &FINGER_SEGMENT_LENGTHS).unwrap(),
     ];
-    let mut hexes: Vec<String> = PAPER.iter().map(|c| colour_hex(criterion_colour(c))).collect();
+    let mut hexes: Vec<String> = PAPER
+        .iter()
+        .map(|c| colour_hex(criterion_colour(c)))
+        .collect();
     hexes.dedup();
     assert_eq!(hexes.len(), 4, "distinct colours");
     for svg in &all {

@@ -21,7 +21,10 @@ fn the_chain_matches_forward_kinematics() {
         assert!((p[1].0 - pip.0).abs() < 1e-15 && (p[1].1 - pip.1).abs() < 1e-15);
     }
     let out = joint_positions(&[0.0; 3], &FINGER_SEGMENT_LENGTHS);
-    assert!((out[3].0 - 0.0922).abs() < 1e-15, "outstretched finger along +y");
+    assert!(
+        (out[3].0 - 0.0922).abs() < 1e-15,
+        "outstretched finger along +y"
+    );
 }
 
 #[test]

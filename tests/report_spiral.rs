@@ -10,7 +10,9 @@ fn path(r: impl Fn(f64) -> f64, thetas: &[f64]) -> Vec<Vec<f64>> {
 }
 
 fn thetas(n: usize, t0: f64, t1: f64) -> Vec<f64> {
-    (0..=n).map(|k| t0 + (t1 - t0) * k as f64 / n as f64).collect()
+    (0..=n)
+        .map(|k| t0 + (t1 - t0) * k as f64 / n as f64)
+        .collect()
 }
 
 #[test]
@@ -27,10 +29,18 @@ fn a_logarithmic_spiral_has_zero_differences() {
         let m = spiral_metrics(&tip).unwrap();
         assert!((m.b - b).abs() < 1e-12, "b = {}", m.b);
         assert!((m.r0 - r0).abs() < 1e-15);
-        assert!((m.thetan - t1).abs() < 1e-12, "unwrapped theta_N {}", m.thetan);
+        assert!(
+            (m.thetan - t1).abs() < 1e-12,
+            "unwrapped theta_N {}",
+            m.thetan
+        );
         assert!(m.mean_radial_difference < 1e-12);
         assert!(m.max_radial_difference < 1e-12);
-        assert!(m.mean_slope_difference < 1e-12, "{}", m.mean_slope_difference);
+        assert!(
+            m.mean_slope_difference < 1e-12,
+            "{}",
+            m.mean_slope_difference
+        );
         assert_eq!(m.slope_nodes, 51);
     }
 }
@@ -91,7 +101,11 @@ fn degenerate_paths_are_errors() {
         spiral_metrics(&same_angle),
         Err(SpiralError::DegenerateAngle(_))
     ));
-    let at_pole = vec![vec![0.0, 0.05, 0.01], vec![0.0, 0.0, 0.0], vec![0.0, 0.0, 0.05]];
+    let at_pole = vec![
+        vec![0.0, 0.05, 0.01],
+        vec![0.0, 0.0, 0.0],
+        vec![0.0, 0.0, 0.05],
+    ];
     assert_eq!(spiral_metrics(&at_pole), Err(SpiralError::ZeroRadius(1)));
     assert_eq!(
         spiral_metrics(&[vec![0.0, 0.1, 0.0]]),

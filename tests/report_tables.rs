@@ -102,7 +102,10 @@ fn the_report_holds_every_table_parameter_and_figure() {
         assert!(html.contains(h), "header {h}");
     }
     for c in PAPER {
-        assert!(html.matches(&format!("<td>{c}</td>")).count() >= 3, "{c} in 3 tables");
+        assert!(
+            html.matches(&format!("<td>{c}</td>")).count() >= 3,
+            "{c} in 3 tables"
+        );
     }
     assert_eq!(html.matches("<table>").count(), 4);
     assert!(html.contains("<svg") && html.contains("<figcaption>Tip paths</figcaption>"));
@@ -112,7 +115,11 @@ fn the_report_holds_every_table_parameter_and_figure() {
     let rows: Vec<&str> = cross.split("<tr>").skip(2).collect();
     assert_eq!(rows.len(), 4);
     for r in rows {
-        let cells: Vec<&str> = r.split("<td>").skip(2).map(|c| c.split("</td>").next().unwrap()).collect();
+        let cells: Vec<&str> = r
+            .split("<td>")
+            .skip(2)
+            .map(|c| c.split("</td>").next().unwrap())
+            .collect();
         assert_eq!(cells.len(), 4);
         for c in cells {
             c.split(['*', ' ']).next().unwrap().parse::<f64>().unwrap();
@@ -147,7 +154,13 @@ fn write_comparison_writes_every_file() {
     // No temporary files are left behind.
     let leftovers = std::fs::read_dir(&dir)
         .unwrap()
-        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with('.')
+        })
         .count();
     assert_eq!(leftovers, 0);
     let figs = dmocc::report::write_figures(&dir.join("plots"), &four()).unwrap();

@@ -19,7 +19,11 @@ pub const PAPER: [&str; 4] = [
 pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
     let dt = 1.0 / n as f64;
     let t: Vec<f64> = (0..=n).map(|i| i as f64 * dt).collect();
-    let fin = [0.3 + 0.1 * k as f64, 1.0 - 0.1 * k as f64, 0.5 + 0.05 * k as f64];
+    let fin = [
+        0.3 + 0.1 * k as f64,
+        1.0 - 0.1 * k as f64,
+        0.5 + 0.05 * k as f64,
+    ];
     let u: Vec<Vec<f64>> = t
         .iter()
         .map(|&s| {
@@ -30,20 +34,30 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
     let tip: Vec<Vec<f64>> = u
         .iter()
         .map(|row| {
-            let p = *joint_positions(row, &FINGER_SEGMENT_LENGTHS).last().unwrap();
+            let p = *joint_positions(row, &FINGER_SEGMENT_LENGTHS)
+                .last()
+                .unwrap();
             vec![0.0, p.0, p.1]
         })
         .collect();
     let tau: Vec<Vec<f64>> = (0..n)
         .map(|i| {
             let s = (i as f64 + 0.5) * dt;
-            vec![0.01 * (1.0 + s * k as f64), 0.002 * (6.0 * s).sin(), -0.0005 * s]
+            vec![
+                0.01 * (1.0 + s * k as f64),
+                0.002 * (6.0 * s).sin(),
+                -0.0005 * s,
+            ]
         })
         .collect();
     let mut criteria = BTreeMap::new();
     for (j, c) in PAPER.iter().enumerate() {
         let base = 10f64.powi(-(j as i32) - 4);
-        let factor = if j == k { 1.0 } else { 1.5 + 0.25 * (j + k) as f64 };
+        let factor = if j == k {
+            1.0
+        } else {
+            1.5 + 0.25 * (j + k) as f64
+        };
         criteria.insert(c.to_string(), base * factor);
     }
     let jerk_t: Vec<f64> = (0..n + 3).map(|i| (i as f64 - 0.5) * dt).collect();
@@ -67,7 +81,10 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
         tip,
         criteria,
         momentum: vec![vec![0.0; 3]; n + 1],
-        kinetic_energy: t.iter().map(|s| 1e-4 * (std::f64::consts::PI * s).sin().powi(2)).collect(),
+        kinetic_energy: t
+            .iter()
+            .map(|s| 1e-4 * (std::f64::consts::PI * s).sin().powi(2))
+            .collect(),
         jerk_t,
         jerk,
         residuals: Residuals {
@@ -196,7 +213,9 @@ pub fn check_well_formed(xml: &str) -> Result<Vec<String>, String> {
 fn check_attributes(s: &str) -> Result<(), String> {
     let mut rest = s.trim();
     while !rest.is_empty() {
-        let eq = rest.find('=').ok_or(format!("attribute without value: {rest}"))?;
+        let eq = rest
+            .find('=')
+            .ok_or(format!("attribute without value: {rest}"))?;
         let name = rest[..eq].trim();
         if name.is_empty() || name.contains(char::is_whitespace) {
             return Err(format!("bad attribute name {name:?}"));
@@ -215,7 +234,9 @@ fn check_attributes(s: &str) -> Result<(), String> {
 /// Counts the elements whose start tag contains `needle`.
 pub fn count_tags_with(svg: &str, element: &str, needle: &str) -> usize {
     svg.split('<')
-        .filter(|t| t.starts_with(&format!("{element} ")) && t.split('>').next().unwrap().contains(needle))
+        .filter(|t| {
+            t.starts_with(&format!("{element} ")) && t.split('>').next().unwrap().contains(needle)
+        })
         .count()
 }
 
@@ -223,7 +244,9 @@ pub fn count_tags_with(svg: &str, element: &str, needle: &str) -> usize {
 /// values): Err if one is not a finite number.
 pub fn check_coordinates(svg: &str) -> Result<usize, String> {
     let mut count = 0;
-    for attr in ["points", "d", "x", "y", "x1", "y1", "x2", "y2", "cx", "cy", "values", "width", "height"] {
+    for attr in [
+        "points", "d", "x", "y", "x1", "y1", "x2", "y2", "cx", "cy", "values", "width", "height",
+    ] {
         let key = format!(" {attr}=\"");
         let mut from = 0;
         while let Some(k) = svg[from..].find(&key) {
@@ -235,10 +258,17 @@ pub fn check_coordinates(svg: &str) -> Result<usize, String> {
                 return Err(format!("{attr}: {value}"));
             }
             for tok in value
-                .split(|c: char| c.is_whitespace() || c == ',' || c == ';' || c.is_ascii_alphabetic() && c != 'e' && c != 'E')
+                .split(|c: char| {
+                    c.is_whitespace()
+                        || c == ','
+                        || c == ';'
+                        || c.is_ascii_alphabetic() && c != 'e' && c != 'E'
+                })
                 .filter(|t| !t.is_empty())
             {
-                let v: f64 = tok.parse().map_err(|_| format!("{attr}: not a number: {tok:?}"))?;
+                let v: f64 = tok
+                    .parse()
+                    .map_err(|_| format!("{attr}: not a number: {tok:?}"))?;
                 if !v.is_finite() {
                     return Err(format!("{attr}: {tok}"));
                 }
