@@ -40,6 +40,8 @@ fn main() {
             path.display()
         );
     }
+    println!("{}", dmocc::report::table2(&files));
+    println!("{}", dmocc::report::cross_table(&files));
     let parameters = vec![
         ("scenario".to_string(), "index_finger".to_string()),
         ("N".to_string(), n.to_string()),

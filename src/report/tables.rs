@@ -149,7 +149,7 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
         .collect();
     notes.push(
         "Radial difference: mean over nodes of |r_n - r_s(theta_n)|, pole at the MCP joint, \
-         spiral through start and end. Slope difference: mean over nodes of the difference of \
+         spiral through start and end. Slope difference: mean over nodes of the absolute difference of \
          dr/dtheta of path and spiral, both by central differences in theta along the nodes \
          (one-sided at the ends)."
             .into(),
@@ -201,7 +201,8 @@ pub fn cross_table_table(solutions: &[SolutionFile]) -> Table {
                     Some(v) => {
                         let star = if minima[k] == Some(v) { "*" } else { "" };
                         let ratio = match diagonal[k] {
-                            Some(d) if d > 0.0 => format!(" ({:.3}x)", v / d),
+                            Some(d) if d > 0.0 && v / d < 1e3 => format!(" ({:.3}x)", v / d),
+                            Some(d) if d > 0.0 => format!(" ({:.2e}x)", v / d),
                             _ => String::new(),
                         };
                         format!("{v:.4e}{star}{ratio}")

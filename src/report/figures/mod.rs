@@ -321,7 +321,7 @@ pub(crate) fn tick(v: f64, span: f64) -> String {
     let a = v.abs();
     if a <= 1e-9 * span.abs() || a == 0.0 {
         "0".into()
-    } else if (1e-2..1e4).contains(&a) {
+    } else if (9.999e-3..1e4).contains(&a) {
         let s = format!("{v:.4}");
         let s = s.trim_end_matches('0');
         s.trim_end_matches('.').to_string()

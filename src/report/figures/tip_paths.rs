@@ -54,7 +54,7 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     let err = |e: &dyn std::fmt::Display| FigureError::plot(PATHS, e);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (FIGURE_WIDTH, 750)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (FIGURE_WIDTH, 720)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled("Fingertip paths and their logarithmic spirals", (FONT, 22))
@@ -134,6 +134,11 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
                 .map_err(|e| err(&e))?;
         }
         chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(|e| err(&e))?
+            .label("thin lines: reference spirals (pole at the MCP)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+        chart
             .configure_series_labels()
             .label_font((FONT, 15))
             .background_style(WHITE.mix(0.9))
@@ -141,12 +146,6 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
             .position(SeriesLabelPosition::UpperLeft)
             .draw()
             .map_err(|e| err(&e))?;
-        root.draw(&Text::new(
-            "thin lines: reference spirals r = r0 exp(b (theta - theta0)), pole at the MCP",
-            (90, 725),
-            (FONT, 14),
-        ))
-        .map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
     Ok(tag_series(svg, solutions))
