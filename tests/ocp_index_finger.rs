@@ -89,7 +89,7 @@ fn optimal_torques_reproduce_the_trajectory_step_by_step() {
         let it = &s.trajectory;
         let momenta = it.momenta(&ReducedDynamics::new(&p.system));
         let mut worst = 0.0f64;
-        for n in 0..intervals {
+        for (n, pi) in momenta.iter().enumerate().take(intervals) {
             let end = (n + window).min(intervals);
             let sim = simulate(
                 &p.system,

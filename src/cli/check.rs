@@ -27,15 +27,19 @@ pub fn run(a: CheckArgs) -> u8 {
     };
     let p = &s.problem;
     let sys = &p.system;
-    println!("{}: {} ({})", s.file, s.name, s.description);
-    println!("bodies:");
+    say!("{}: {} ({})", s.file, s.name, s.description);
+    say!("bodies:");
     for b in sys.bodies() {
-        println!(
+        say!(
             "  {:<12} mass {:.6e} kg  Euler tensor E = ({:.4e}, {:.4e}, {:.4e}) kg m^2",
-            b.name, b.mass, b.euler[0], b.euler[1], b.euler[2]
+            b.name,
+            b.mass,
+            b.euler[0],
+            b.euler[1],
+            b.euler[2]
         );
     }
-    println!("joints:");
+    say!("joints:");
     for (j, joint) in sys.joints().iter().enumerate() {
         let parent = joint
             .parent
@@ -48,7 +52,7 @@ pub fn run(a: CheckArgs) -> u8 {
                 format!("[{:.1}, {:.1}] deg", lo.to_degrees(), hi.to_degrees())
             })
             .collect();
-        println!(
+        say!(
             "  {:<8} {:?} {parent} -> {}  bounds {}",
             joint.name,
             joint.kind,
@@ -56,14 +60,14 @@ pub fn run(a: CheckArgs) -> u8 {
             bounds.join(", ")
         );
     }
-    println!(
+    say!(
         "coordinates n = {}, constraints m = {}, degrees of freedom {}; total mass {:.6e} kg",
         sys.coordinates(),
         sys.constraint_count(),
         sys.dofs(),
         sys.total_mass()
     );
-    println!(
+    say!(
         "time: T = {} s, N = {}, dt = {} s; criterion {}",
         p.duration,
         p.intervals,
@@ -73,7 +77,7 @@ pub fn run(a: CheckArgs) -> u8 {
     let guess = default_guess(p);
     match Transcription::new(p.clone(), &guess) {
         Ok(nlp) => {
-            println!(
+            say!(
                 "NLP: {} variables, {} constraints, {} Jacobian nonzeros, {} Hessian nonzeros (lower triangle)",
                 nlp.num_variables(),
                 nlp.num_constraints(),
@@ -83,7 +87,7 @@ pub fn run(a: CheckArgs) -> u8 {
             if let Target::Point { position, .. } = &p.target {
                 let (end, dist) = inverse_kinematics(p, &p.initial.u);
                 let reachable = dist < 1e-9;
-                println!(
+                say!(
                     "target {:?} m: {} within the joint bounds (inverse kinematics: distance {:.2e} m at u = {:?} deg); components handed to Ipopt: {:?}",
                     position.as_slice(),
                     if reachable { "reachable" } else { "NOT reachable" },

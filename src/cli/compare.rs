@@ -67,7 +67,7 @@ pub fn run(a: CompareArgs) -> u8 {
         };
         match write_solution(&dir.join(name), s, &sol) {
             Ok(f) => {
-                println!(
+                say!(
                     "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",
                     sol.status.to_string(),
                     sol.objective,
@@ -91,32 +91,26 @@ pub fn run(a: CompareArgs) -> u8 {
             break;
         }
     }
-    println!();
-    println!("{}", cross_table(&files));
-    println!("wrote {}/<criterion>/solution.json", dir.display());
-    worst
-}
-
-/// Every solution evaluated under every compared criterion; `*` marks each column's minimum.
-fn cross_table(files: &[SolutionFile]) -> String {
-    let names: Vec<&str> = files.iter().map(|f| f.criterion.as_str()).collect();
-    let mut out = format!("{:<20}", "solution \\ value of");
-    for n in &names {
-        out.push_str(&format!(" {n:>20}"));
-    }
-    out.push('\n');
-    for f in files {
-        out.push_str(&format!("{:<20}", f.criterion));
-        for n in &names {
-            let v = f.criteria.get(*n).copied().unwrap_or(f64::NAN);
-            let min = files
-                .iter()
-                .filter_map(|g| g.criteria.get(*n))
-                .fold(f64::INFINITY, |a, b| a.min(*b));
-            let mark = if v == min { "*" } else { " " };
-            out.push_str(&format!(" {v:>19.6e}{mark}"));
+    say!();
+    say!("{}", dmocc::report::table2(&files));
+    say!("{}", dmocc::report::cross_table(&files));
+    let parameters = super::output::parameters(&base);
+    match dmocc::report::write_comparison(
+        &dir,
+        &format!("{}: comparison of criteria", base.name),
+        &parameters,
+        &files,
+    ) {
+        Ok(paths) => say!(
+            "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",
+            dir.display(),
+            paths.len(),
+            dir.display()
+        ),
+        Err(e) => {
+            eprintln!("error: {e}");
+            worst = worst.max(exit::OTHER);
         }
-        out.push('\n');
     }
-    out
+    worst
 }

@@ -1,7 +1,21 @@
 //! The `dmocc` command line: thin commands over the library.
+
+/// println! that ignores a closed pipe (`dmocc compare ... | head`) instead of panicking.
+macro_rules! say {
+    () => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout());
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod check;
 mod compare;
 mod output;
+mod plot;
 mod progress;
 mod simulate;
 mod solve;
@@ -67,6 +81,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Validate a scenario without solving and print the model summary.
     Check(check::CheckArgs),
+    /// Draw the figures (SVG) and tables of any set of solution files.
+    Plot(plot::PlotArgs),
 }
 
 /// Common overrides of a scenario.
@@ -101,6 +117,7 @@ pub fn run() -> ExitCode {
         Command::Compare(a) => compare::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Check(a) => check::run(a),
+        Command::Plot(a) => plot::run(a),
     };
     ExitCode::from(code)
 }

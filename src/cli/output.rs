@@ -145,3 +145,53 @@ pub fn write_trajectory_csv(
     }
     write_atomically(path, out.as_bytes())
 }
+
+/// The scenario's parameters for reports: (name, value) rows.
+pub fn parameters(s: &Scenario) -> Vec<(String, String)> {
+    let p = &s.problem;
+    let mut rows = vec![
+        ("scenario".to_string(), format!("{} ({})", s.name, s.file)),
+        ("description".to_string(), s.description.clone()),
+        (
+            "time".to_string(),
+            format!(
+                "T = {} s, N = {}, dt = {} s",
+                p.duration,
+                p.intervals,
+                p.dt()
+            ),
+        ),
+        (
+            "gravity".to_string(),
+            format!("{:?} m/s^2", p.system.gravity.as_slice()),
+        ),
+    ];
+    for b in p.system.bodies() {
+        rows.push((
+            format!("body {}", b.name),
+            format!(
+                "mass {:.6e} kg, E = ({:.4e}, {:.4e}, {:.4e}) kg m^2",
+                b.mass, b.euler[0], b.euler[1], b.euler[2]
+            ),
+        ));
+    }
+    for (i, name) in s.dof_names.iter().enumerate() {
+        let (lo, hi) = p.joint_bounds[i];
+        let (tl, th) = p.torque_bounds[i];
+        rows.push((
+            format!("joint {name}"),
+            format!(
+                "[{:.1}, {:.1}] deg, torque [{tl}, {th}] N m, u_0 = {:.1} deg",
+                lo.to_degrees(),
+                hi.to_degrees(),
+                p.initial.u[i].to_degrees()
+            ),
+        ));
+    }
+    if let dmocc::ocp::Target::Point { position, .. } = &p.target {
+        rows.push(("target".to_string(), format!("{:?} m", position.as_slice())));
+    }
+    rows.push(("starts".to_string(), s.options.starts.to_string()));
+    rows.push(("Ipopt tol".to_string(), s.options.settings.tol.to_string()));
+    rows
+}

@@ -23,8 +23,11 @@ pub struct SimulateArgs {
     overrides: Overrides,
 }
 
+/// Rows of numbers, one per node or interval.
+type Rows = Vec<Vec<f64>>;
+
 /// Reads torques; with a solution file, also its joint angles for comparison.
-fn read_torques(path: &Path, d: usize) -> Result<(Vec<Vec<f64>>, Option<Vec<Vec<f64>>>), String> {
+fn read_torques(path: &Path, d: usize) -> Result<(Rows, Option<Rows>), String> {
     let is_json = path.extension().is_some_and(|e| e == "json");
     if is_json {
         let f = SolutionFile::read(path).map_err(|e| e.to_string())?;
@@ -118,7 +121,7 @@ pub fn run(a: SimulateArgs) -> u8 {
         eprintln!("error: {e}");
         return exit::OTHER;
     }
-    println!(
+    say!(
         "simulated {} steps of dt = {dt} s; wrote {}/trajectory.csv",
         it.intervals(),
         dir.display()
@@ -129,7 +132,7 @@ pub fn run(a: SimulateArgs) -> u8 {
             .zip(&traj.u)
             .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
             .fold(0.0f64, f64::max);
-        println!("max |u_simulated - u_solution| = {dev:.3e} rad");
+        say!("max |u_simulated - u_solution| = {dev:.3e} rad");
     }
     exit::SUCCESS
 }

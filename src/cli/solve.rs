@@ -67,7 +67,7 @@ pub fn run(a: SolveArgs) -> u8 {
             return exit::OTHER;
         }
     };
-    println!(
+    say!(
         "{name}: {}  objective {:.10e}  iterations {}  time {:.3} s  starts {}/{} reached the best",
         sol.status,
         sol.objective,
@@ -77,10 +77,10 @@ pub fn run(a: SolveArgs) -> u8 {
         sol.starts.tried
     );
     let r = &file.residuals;
-    println!(
+    say!(
         "  residuals: DEL {:.1e}, pi_0 {:.1e}, pi_N {:.1e}, target {:.1e} m, bounds {:.1e}, g(q) {:.1e}",
         r.del_max, r.initial_momentum, r.final_momentum, r.target, r.bound_violation, r.holonomic
     );
-    println!("  wrote {}/solution.json and trajectory.csv", dir.display());
+    say!("  wrote {}/solution.json and trajectory.csv", dir.display());
     status_code(sol.status)
 }
