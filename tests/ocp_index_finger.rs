@@ -95,7 +95,7 @@ fn optimal_torques_reproduce_the_trajectory_step_by_step() {
                 &p.system,
                 it.dt,
                 &it.u[n],
-                &momenta[n],
+                pi,
                 &it.tau[n..end],
                 &NewtonSettings::default(),
             )
