@@ -13,3 +13,8 @@ pub mod mechanics;
 pub mod ocp;
 pub mod report;
 pub mod scenario;
+
+/// README's Rust examples, compiled and run as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
