@@ -20,6 +20,10 @@ pub struct SolveArgs {
     /// Start from this solution file (resampled when its N differs).
     #[arg(long)]
     warm_start: Option<PathBuf>,
+    /// Also write the starting trajectory (the default guess, or the warm start) as
+    /// DIR/guess.json, in the solution file format with status `initial_guess`.
+    #[arg(long)]
+    write_guess: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -43,8 +47,21 @@ pub fn run(a: SolveArgs) -> u8 {
         },
         None => None,
     };
-    install_interrupt_handler();
     let name = s.problem.criterion.name();
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+    if a.write_guess {
+        let guess = start
+            .clone()
+            .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
+        if let Err(e) = write_guess(&dir, &s, guess) {
+            eprintln!("error: {e}");
+            return exit::OTHER;
+        }
+    }
+    install_interrupt_handler();
     let mut progress = Progress::new(&name, a.overrides.quiet);
     let result = solve(&s.problem, start.as_ref(), &s.options, &mut |k, r| {
         progress.update(k, r)
@@ -83,4 +100,39 @@ pub fn run(a: SolveArgs) -> u8 {
     );
     say!("  wrote {}/solution.json and trajectory.csv", dir.display());
     status_code(sol.status)
+}
+
+/// Writes the starting trajectory as DIR/guess.json.
+fn write_guess(
+    dir: &std::path::Path,
+    s: &dmocc::scenario::Scenario,
+    guess: dmocc::ocp::Iterate,
+) -> Result<(), String> {
+    use dmocc::ocp::solve::{OcpSolution, StartSummary};
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let nlp =
+        dmocc::ocp::Transcription::new(s.problem.clone(), &guess).map_err(|e| e.to_string())?;
+    let objective = s.problem.criterion.value(&nlp.context(), &guess);
+    let pseudo = OcpSolution {
+        criterion: s.problem.criterion.name(),
+        status: dmocc::ipopt::Status::Succeeded,
+        objective,
+        iterations: 0,
+        solve_seconds: 0.0,
+        trajectory: guess.clone(),
+        history: Vec::new(),
+        starts: StartSummary {
+            tried: 0,
+            converged: 0,
+            reached_best: 0,
+            best: 0,
+            objectives: Vec::new(),
+        },
+    };
+    let res = dmocc::ocp::checks::residuals(&nlp, &guess);
+    let mut file =
+        dmocc::report::SolutionFile::new(&s.name, &s.problem, &pseudo, &s.dof_names, res);
+    file.status = "initial_guess".into();
+    file.write(&dir.join("guess.json"))
+        .map_err(|e| e.to_string())
 }
