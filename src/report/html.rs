@@ -14,6 +14,14 @@ pub enum ReportError {
     /// A file could not be written (names the file).
     #[error(transparent)]
     File(#[from] SolutionFileError),
+    /// A figure could not be rendered to PNG (names the figure).
+    #[error("{figure}.png: {source}")]
+    Png {
+        /// The figure.
+        figure: String,
+        /// What happened.
+        source: crate::report::png::PngError,
+    },
     /// The output folder could not be created.
     #[error("{path}: {source}")]
     Dir {
@@ -153,11 +161,37 @@ fn create_dir(dir: &Path) -> Result<(), ReportError> {
 /// each file atomically; returns the paths written.
 pub fn write_figures(dir: &Path, solutions: &[SolutionFile]) -> Result<Vec<PathBuf>, ReportError> {
     create_dir(dir)?;
+    write_figure_files(dir, &figures(solutions)?)
+}
+
+/// Writes each figure as `dir/<name>.svg` and, but for the animations, `dir/<name>.png`
+/// (skipped when the machine has no font: install fonts-dejavu-core).
+fn write_figure_files(
+    dir: &Path,
+    all: &[(String, String, String)],
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut paths = Vec::new();
-    for (name, _, svg) in figures(solutions)? {
+    for (name, _, svg) in all {
         let path = dir.join(format!("{name}.svg"));
         write_atomically(&path, svg.as_bytes())?;
         paths.push(path);
+        if name.starts_with("animation_") {
+            continue;
+        }
+        match crate::report::png::svg_to_png(svg) {
+            Ok(png) => {
+                let path = dir.join(format!("{name}.png"));
+                write_atomically(&path, &png)?;
+                paths.push(path);
+            }
+            Err(crate::report::png::PngError::NoFont) => {}
+            Err(source) => {
+                return Err(ReportError::Png {
+                    figure: name.clone(),
+                    source,
+                })
+            }
+        }
     }
     Ok(paths)
 }
@@ -172,12 +206,7 @@ pub fn write_comparison(
 ) -> Result<Vec<PathBuf>, ReportError> {
     create_dir(dir)?;
     let all = figures(solutions)?;
-    let mut paths = Vec::new();
-    for (name, _, svg) in &all {
-        let path = dir.join(format!("{name}.svg"));
-        write_atomically(&path, svg.as_bytes())?;
-        paths.push(path);
-    }
+    let mut paths = write_figure_files(dir, &all)?;
     let inline: Vec<(String, String)> = all.into_iter().map(|(_, c, s)| (c, s)).collect();
     let html = report(title, parameters, solutions, &inline);
     let path = dir.join("report.html");
