@@ -1,0 +1,139 @@
+//! Every scenario file in `scenarios/` loads, solves to Solve_Succeeded and meets its
+//! constraints, and each shows the physics it is there for.
+use dmocc::ipopt::Status;
+use dmocc::ocp::checks::{residuals, Residuals};
+use dmocc::ocp::solve::{solve, OcpSolution};
+use dmocc::ocp::{Target, Transcription};
+use dmocc::scenario::{self, Scenario};
+use std::path::Path;
+
+fn solved(file: &str) -> (Scenario, OcpSolution, Residuals) {
+    let s = scenario::load(Path::new(file)).unwrap();
+    let sol = solve(&s.problem, None, &s.options, &mut |_, _| true).unwrap();
+    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).unwrap();
+    let r = residuals(&nlp, &sol.trajectory);
+    println!(
+        "{file}: {} J = {:.8e}, {} iterations, {:.3} s, starts {}/{}; {r:?}",
+        sol.status,
+        sol.objective,
+        sol.iterations,
+        sol.solve_seconds,
+        sol.starts.reached_best,
+        sol.starts.tried
+    );
+    assert_eq!(sol.status, Status::Succeeded, "{file}");
+    assert!(
+        r.del_max <= 1e-9 && r.initial_momentum <= 1e-9 && r.final_momentum <= 1e-9,
+        "{file}: {r:?}"
+    );
+    assert!(
+        r.target <= 1e-8 && r.bound_violation == 0.0 && r.holonomic <= 1e-13,
+        "{file}: {r:?}"
+    );
+    (s, sol, r)
+}
+
+fn tip_path(s: &Scenario, sol: &OcpSolution) -> Vec<nalgebra::Vector3<f64>> {
+    let Target::Point { point, .. } = &s.problem.target else {
+        panic!("a point target")
+    };
+    sol.trajectory
+        .nodes
+        .iter()
+        .map(|n| point.position(n.q.as_slice()))
+        .collect()
+}
+
+#[test]
+fn every_scenario_file_is_solved_by_a_test() {
+    let mut files: Vec<String> = std::fs::read_dir("scenarios")
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "double_pendulum.toml",
+            "index_finger.toml",
+            "index_finger_universal.toml",
+            "two_link_arm.toml"
+        ],
+        "a new scenario file needs its test here"
+    );
+    solved("scenarios/index_finger.toml");
+}
+
+/// Uno, Kawato and Suzuki (1989): under minimum torque change a planar reach is nearly
+/// straight with a single-peaked hand speed.
+#[test]
+fn two_link_arm_reaches_along_a_nearly_straight_path() {
+    let (s, sol, _) = solved("scenarios/two_link_arm.toml");
+    let tip = tip_path(&s, &sol);
+    let (a, b) = (tip[0], *tip.last().unwrap());
+    let chord = (b - a).norm();
+    let dev = tip
+        .iter()
+        .map(|p| (p - a).cross(&(b - a)).norm() / chord)
+        .fold(0.0f64, f64::max);
+    let speeds: Vec<f64> = tip.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+    let peak = speeds
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |m, (i, &v)| if v > m.1 { (i, v) } else { m })
+        .0;
+    println!(
+        "chord {chord:.4} m, largest deviation {dev:.4} m ({:.1} %), speed peak at {:.2} T",
+        100.0 * dev / chord,
+        peak as f64 / speeds.len() as f64
+    );
+    assert!(chord > 0.25);
+    assert!(
+        dev / chord < 0.06,
+        "the hand path bends by {:.1} % of its length",
+        100.0 * dev / chord
+    );
+    assert!(
+        (peak as f64 / speeds.len() as f64 - 0.5).abs() < 0.17,
+        "speed peak at {peak}"
+    );
+    // One peak: the speed rises to it and falls after it.
+    assert!(speeds[..peak].windows(2).all(|w| w[1] >= w[0] * 0.999));
+    assert!(speeds[peak..].windows(2).all(|w| w[1] <= w[0] * 1.001));
+}
+
+/// A universal MCP joint lets the fingertip leave the finger's plane: the x component of
+/// the target is now a real constraint row, and the abduction angle does the work.
+#[test]
+fn universal_mcp_finger_reaches_out_of_its_plane() {
+    let (s, sol, _) = solved("scenarios/index_finger_universal.toml");
+    assert_eq!(s.dof_names, ["mcp_flexion", "mcp_abduction", "pip", "dip"]);
+    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).unwrap();
+    assert_eq!(nlp.target_components(), [0, 1, 2]);
+    let tip = tip_path(&s, &sol);
+    assert!((tip.last().unwrap().x - 0.015).abs() < 1e-8);
+    let abduction = sol.trajectory.u.last().unwrap()[1];
+    println!("final abduction {:.2} deg", abduction.to_degrees());
+    assert!(abduction.abs() > 1e-3 && abduction.abs() <= 20f64.to_radians());
+}
+
+/// The double pendulum swings up from hanging to upright and ends at rest there.
+#[test]
+fn double_pendulum_swings_up() {
+    let (s, sol, _) = solved("scenarios/double_pendulum.toml");
+    let end = sol.trajectory.u.last().unwrap();
+    assert!((end[0] - 90f64.to_radians()).abs() < 1e-9 && end[1].abs() < 1e-9);
+    let start = &sol.trajectory.u[0];
+    assert!((start[0] + 90f64.to_radians()).abs() < 1e-15);
+    // Both centres of mass rise: the upper rod's by 0.5 m (from -0.25 to +0.25 m), the
+    // lower rod's by 1.5 m (from -0.75 to +0.75 m); each rod has 1 kg.
+    let sys = &s.problem.system;
+    let v0 = sys.potential(sol.trajectory.nodes[0].q.as_slice());
+    let v1 = sys.potential(sol.trajectory.nodes.last().unwrap().q.as_slice());
+    assert!(
+        ((v1 - v0) - 9.81 * (0.5 + 1.5)).abs() < 1e-9,
+        "potential rise {}",
+        v1 - v0
+    );
+}
