@@ -7,6 +7,7 @@
 //! equations and momenta ([`equations_of_motion`]) and forward simulation ([`simulate`]).
 pub mod body;
 pub mod body_point;
+pub mod builder;
 pub mod constraints;
 pub mod discrete_lagrangian;
 pub mod equations_of_motion;

@@ -3,6 +3,7 @@
 //! The reduced discrete equations of motion of a multibody system are the equality
 //! constraints of a nonlinear program in the joint angles u_n and the joint torques tau_n;
 //! [`Transcription`] hands it to Ipopt with exact sparse first and second derivatives.
+pub mod builder;
 pub mod checks;
 pub mod criteria;
 pub mod index_finger;

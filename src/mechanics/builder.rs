@@ -1,0 +1,136 @@
+//! Building a multibody system in code: bodies from shapes, joints between them.
+//!
+//! ```
+//! use dmocc::mechanics::builder::{SystemBuilder, BASE};
+//! use dmocc::mechanics::{Matter, Shape};
+//! let rod = Shape::Cylinder { length: 0.5, radius: 0.02 };
+//! let mut b = SystemBuilder::new([0.0, 0.0, -9.81]);
+//! let upper = b.body("upper", rod.clone(), Matter::Mass(1.0)).unwrap();
+//! let lower = b.body("lower", rod, Matter::Mass(1.0)).unwrap();
+//! b.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
+//! b.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]); // at the upper rod's distal end
+//! let system = b.build().unwrap();
+//! assert_eq!((system.coordinates(), system.constraint_count(), system.dofs()), (24, 22, 2));
+//! ```
+use super::body::RigidBody;
+use super::joint::{Joint, JointKind};
+use super::shape::{MassError, MassProperties, Matter, Shape};
+use super::system::{JointSprings, MultibodySystem, SystemError};
+use nalgebra::Vector3;
+
+/// A body handle of a [`SystemBuilder`], or [`BASE`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BodyId(Option<usize>);
+
+/// The fixed base.
+pub const BASE: BodyId = BodyId(None);
+
+/// Collects bodies and joints; [`SystemBuilder::build`] checks them into a
+/// [`MultibodySystem`].
+#[derive(Clone, Debug)]
+pub struct SystemBuilder {
+    gravity: Vector3<f64>,
+    bodies: Vec<RigidBody>,
+    distal_ends: Vec<Vector3<f64>>,
+    joints: Vec<Joint>,
+    springs: Option<JointSprings>,
+}
+
+impl SystemBuilder {
+    /// An empty system under uniform gravity g [m/s^2].
+    pub fn new(gravity: [f64; 3]) -> Self {
+        SystemBuilder {
+            gravity: Vector3::from(gravity),
+            bodies: Vec::new(),
+            distal_ends: Vec::new(),
+            joints: Vec::new(),
+            springs: None,
+        }
+    }
+
+    /// Adds a uniformly filled body; its next joint defaults to its distal end.
+    pub fn body(&mut self, name: &str, shape: Shape, matter: Matter) -> Result<BodyId, MassError> {
+        let end = shape.distal_end();
+        self.bodies
+            .push(RigidBody::from_shape(name, shape, matter)?);
+        self.distal_ends.push(end);
+        Ok(BodyId(Some(self.bodies.len() - 1)))
+    }
+
+    /// Adds a body of given mass properties; `distal_end` is where its next joint sits by
+    /// default (geometry frame).
+    pub fn body_with_inertia(
+        &mut self,
+        name: &str,
+        props: &MassProperties,
+        distal_end: [f64; 3],
+    ) -> Result<BodyId, MassError> {
+        self.bodies
+            .push(RigidBody::from_mass_properties(name, props)?);
+        self.distal_ends.push(Vector3::from(distal_end));
+        Ok(BodyId(Some(self.bodies.len() - 1)))
+    }
+
+    /// Adds a joint of any kind at the parent's distal end (the origin for the base) and the
+    /// child's geometry origin; returns its index (adjust the points with
+    /// [`SystemBuilder::joint_points`]).
+    pub fn joint(&mut self, name: &str, kind: JointKind, parent: BodyId, child: BodyId) -> usize {
+        let parent_point = parent
+            .0
+            .map(|p| self.distal_ends[p])
+            .unwrap_or_else(Vector3::zeros);
+        self.joints.push(Joint {
+            name: name.to_string(),
+            kind,
+            parent: parent.0,
+            child: child.0.unwrap_or(usize::MAX),
+            parent_point,
+            child_point: Vector3::zeros(),
+        });
+        self.joints.len() - 1
+    }
+
+    /// A revolute joint about `axis` (parent's geometry frame).
+    pub fn revolute(&mut self, name: &str, parent: BodyId, child: BodyId, axis: [f64; 3]) -> usize {
+        let kind = JointKind::Revolute {
+            axis: Vector3::from(axis),
+        };
+        self.joint(name, kind, parent, child)
+    }
+
+    /// A universal joint: `first` fixed in the parent, `second` fixed in the child.
+    pub fn universal(
+        &mut self,
+        name: &str,
+        parent: BodyId,
+        child: BodyId,
+        first: [f64; 3],
+        second: [f64; 3],
+    ) -> usize {
+        let kind = JointKind::Universal {
+            first: Vector3::from(first),
+            second: Vector3::from(second),
+        };
+        self.joint(name, kind, parent, child)
+    }
+
+    /// Sets where joint `joint` sits on its parent and on its child (geometry frames).
+    pub fn joint_points(&mut self, joint: usize, parent_point: [f64; 3], child_point: [f64; 3]) {
+        self.joints[joint].parent_point = Vector3::from(parent_point);
+        self.joints[joint].child_point = Vector3::from(child_point);
+    }
+
+    /// Adds linear joint springs and dampers (one entry per degree of freedom).
+    pub fn springs(&mut self, springs: JointSprings) {
+        self.springs = Some(springs);
+    }
+
+    /// Checks the tree and builds the system.
+    pub fn build(self) -> Result<MultibodySystem, SystemError> {
+        let system = MultibodySystem::new(self.bodies, self.joints, self.gravity)?;
+        match self.springs {
+            Some(s) => system.with_springs(s),
+            None => Ok(system),
+        }
+    }
+}
