@@ -15,7 +15,9 @@
 //! small-oscillation mode about the hanging equilibrium (the light distal phalanx, omega
 //! printed by the test, 39.9 rad/s) has omega dt = 0.8 there, so the error is not yet
 //! asymptotic (measured orders: 1.35 from 0.02 to 0.01, then 1.91, 1.98, 2.00). Note that
-//! dt = 0.02 is the step of the spec's N = 50 grid.
+//! dt = 0.02 is the step of the spec's N = 50 grid. The second test takes exactly the steps
+//! 0.02, 0.01, 0.005, 0.0025 on a double pendulum whose motion they resolve (orders 1.98,
+//! 2.00, 2.00).
 mod mechanics_support;
 
 use dmocc::mechanics::{simulate, MultibodySystem, NewtonSettings, NodalKinematics};
@@ -124,4 +126,53 @@ fn midpoint_scheme_is_second_order() {
         assert!((1.8..=2.2).contains(&order), "observed order {order}");
     }
     println!("total {:.1} s", start.elapsed().as_secs_f64());
+}
+
+/// The steps dt = 0.02, 0.01, 0.005, 0.0025 exactly, on a system whose motion they
+/// resolve: a double pendulum of two 0.5 m rods (small-oscillation frequencies about
+/// 3 and 8 rad/s, omega dt <= 0.17), released from rest 40 and 30 deg from hanging.
+#[test]
+fn double_pendulum_is_second_order_from_dt_0_02() {
+    use dmocc::mechanics::builder::{SystemBuilder, BASE};
+    use dmocc::mechanics::{Matter, Shape};
+    let rod = Shape::Cylinder {
+        length: 0.5,
+        radius: 0.02,
+    };
+    let mut b = SystemBuilder::new([0.0, 0.0, -9.81]);
+    let upper = b.body("upper", rod.clone(), Matter::Mass(1.0)).unwrap();
+    let lower = b.body("lower", rod, Matter::Mass(1.0)).unwrap();
+    b.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
+    b.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]);
+    let system = b.build().unwrap();
+    let u0 = [(-90.0f64 + 40.0).to_radians(), 30f64.to_radians()];
+    let h = 1e-4;
+    let reference = rk4(&system, &u0, h, (T_END / h).round() as usize);
+    let mut errors: Vec<f64> = Vec::new();
+    for dt in [0.02, 0.01, 0.005, 0.0025] {
+        let n = (T_END / dt).round() as usize;
+        let traj = simulate(
+            &system,
+            dt,
+            &u0,
+            &[0.0; 2],
+            &vec![vec![0.0; 2]; n],
+            &NewtonSettings::default(),
+        )
+        .unwrap();
+        let e = amax(
+            &traj.u[n]
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| a - b)
+                .collect::<Vec<_>>(),
+        );
+        let order = errors.last().map(|p| (p / e).log2()).unwrap_or(f64::NAN);
+        println!("double pendulum dt = {dt:<7} error {e:.4e} order {order:.3}");
+        errors.push(e);
+    }
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((1.8..=2.2).contains(&order), "observed order {order}");
+    }
 }

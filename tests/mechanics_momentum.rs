@@ -92,11 +92,11 @@ fn base_joint_momentum_changes_by_the_base_torque_impulse() {
          max |pi_{{n+1,0}} - pi_{{n,0}} - dt tau_{{n,0}}| / max|pi_0| = {nodal:.2e}; \
          max |J_n - J_{{n-1}} - dt/2 (tau_{{n-1}} + tau_n)_0| / max|pi_0| = {interval:.2e}"
     );
-    // Tolerance 3e-12 relative to max |pi_0| (about 2e-16 N m s absolute): the momenta
+    // Tolerance 1e-12 relative to max |pi_0| (about 1e-16 N m s absolute): the momenta
     // come from M (q_n - q_{n-1})/dt with a cancellation of about 1e3 (terms of 0.1
     // against momenta of 1e-4), so rounding alone gives about 1e-13 relative per step.
-    assert!(nodal < 3e-12, "nodal residual {nodal:e}");
-    assert!(interval < 3e-12, "interval residual {interval:e}");
+    assert!(nodal < 1e-12, "nodal residual {nodal:e}");
+    assert!(interval < 1e-12, "interval residual {interval:e}");
     // Control: gravity breaks the symmetry and the identity fails visibly.
     let heavy = finger_with_gravity(gravity(true));
     let (nodal_g, _, _) = base_momentum_residuals(&heavy, &[-1.2, 0.3, 0.2], 100, 41);
