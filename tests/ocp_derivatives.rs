@@ -4,89 +4,11 @@
 //! The check runs on the scaled NLP (objective and rows multiplied by the factors Ipopt
 //! is given), where every entry is of order one and the checker's relative error
 //! |a - fd| / max(1, |fd|) is meaningful.
-use dmocc::ipopt::{check_derivatives, CheckSettings, Problem};
+use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled};
 use dmocc::mechanics::JointSprings;
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::{OptimalControlProblem, Transcription, CRITERION_NAMES};
-
-/// The NLP as Ipopt sees it after scaling: s_f f(x), s_r g_r(x).
-struct Scaled {
-    inner: Transcription,
-    objective: f64,
-    rows: Vec<f64>,
-}
-
-impl Scaled {
-    fn new(inner: Transcription) -> Self {
-        let s = inner.scaling().unwrap();
-        Scaled {
-            objective: s.objective,
-            rows: s.constraints.unwrap(),
-            inner,
-        }
-    }
-}
-
-impl Problem for Scaled {
-    fn num_variables(&self) -> usize {
-        self.inner.num_variables()
-    }
-    fn num_constraints(&self) -> usize {
-        self.inner.num_constraints()
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        self.inner.variable_bounds(l, u)
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        self.inner.constraint_bounds(l, u)
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        self.inner.initial_point(x)
-    }
-    fn objective(&mut self, x: &[f64], new_x: bool) -> Option<f64> {
-        self.inner.objective(x, new_x).map(|f| f * self.objective)
-    }
-    fn objective_gradient(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
-        let ok = self.inner.objective_gradient(x, new_x, g);
-        g.iter_mut().for_each(|v| *v *= self.objective);
-        ok
-    }
-    fn constraints(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
-        let ok = self.inner.constraints(x, new_x, g);
-        g.iter_mut().zip(&self.rows).for_each(|(v, s)| *v *= s);
-        ok
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        self.inner.jacobian_structure()
-    }
-    fn jacobian_values(&mut self, x: &[f64], new_x: bool, v: &mut [f64]) -> bool {
-        let ok = self.inner.jacobian_values(x, new_x, v);
-        let rows: Vec<usize> = self
-            .inner
-            .jacobian_structure()
-            .iter()
-            .map(|&(r, _)| r)
-            .collect();
-        v.iter_mut().zip(rows).for_each(|(v, r)| *v *= self.rows[r]);
-        ok
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        self.inner.hessian_structure()
-    }
-    fn hessian_values(
-        &mut self,
-        x: &[f64],
-        new_x: bool,
-        sigma: f64,
-        lambda: &[f64],
-        v: &mut [f64],
-    ) -> bool {
-        let scaled: Vec<f64> = lambda.iter().zip(&self.rows).map(|(l, s)| l * s).collect();
-        self.inner
-            .hessian_values(x, new_x, sigma * self.objective, &scaled, v)
-    }
-}
 
 fn random_point(t: &Transcription, seed: u64) -> Vec<f64> {
     let mut x = vec![0.0; t.num_variables()];

@@ -17,6 +17,7 @@ mod derivative_check;
 mod error;
 mod ffi;
 mod problem;
+mod scaled;
 mod settings;
 mod solver;
 mod status;
@@ -27,6 +28,7 @@ pub use derivative_check::{
 };
 pub use error::Error;
 pub use problem::{Problem, Scaling};
+pub use scaled::Scaled;
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};
 pub use solver::{IterationRecord, Solution, Solver};
 pub use status::Status;

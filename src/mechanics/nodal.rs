@@ -16,7 +16,8 @@ pub struct NodalKinematics {
     pub q: DVector<f64>,
     /// P = DF(u) (n x d): column i is dF/du_i.
     pub jacobian: DMatrix<f64>,
-    /// D^2 F(u) (n x d^2): column j d + k is d^2 F / du_j du_k.
+    /// D^2 F(u) (n x d^2): column j d + k is d^2 F / du_j du_k. An empty matrix (no
+    /// columns) stands for D^2 F = 0 (q itself as the coordinates).
     pub hessian: DMatrix<f64>,
 }
 
@@ -61,9 +62,21 @@ impl NodalKinematics {
         self.jacobian.ncols()
     }
 
+    /// The node of the identity map q = u: P = I, D^2F = 0 (the redundant coordinates).
+    pub fn identity(q: &[f64]) -> Self {
+        NodalKinematics {
+            q: DVector::from_column_slice(q),
+            jacobian: DMatrix::identity(q.len(), q.len()),
+            hessian: DMatrix::zeros(q.len(), 0),
+        }
+    }
+
     /// D^2 F[y] (d x d): entry (j, k) = y . d^2 F/du_j du_k.
     pub fn hessian_contracted(&self, y: &DVector<f64>) -> DMatrix<f64> {
         let d = self.dofs();
+        if self.hessian.ncols() == 0 {
+            return DMatrix::zeros(d, d);
+        }
         let flat = self.hessian.tr_mul(y);
         DMatrix::from_fn(d, d, |j, k| flat[j * d + k])
     }
@@ -72,6 +85,9 @@ impl NodalKinematics {
     pub fn hessian_times(&self, mu: &DVector<f64>) -> DMatrix<f64> {
         let (n, d) = (self.q.len(), self.dofs());
         let mut out = DMatrix::zeros(n, d);
+        if self.hessian.ncols() == 0 {
+            return out;
+        }
         for j in 0..d {
             for i in 0..d {
                 if mu[i] != 0.0 {

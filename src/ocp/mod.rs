@@ -10,6 +10,7 @@ pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
 pub mod problem;
+pub mod redundant;
 pub mod solve;
 pub mod transcription;
 pub mod variables;
