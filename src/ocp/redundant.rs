@@ -452,21 +452,15 @@ impl RedundantTranscription {
                 if own == 0 || other == 0 {
                     continue;
                 }
-                // d^2/dq_n,a dq_{n+z},b = alpha M_bb Ds_b(a) (twice on the diagonal block).
-                for a in 0..nq {
-                    for b in 0..nq {
-                        let v = alpha * self.dynamics.mass[b] * ds[a][b];
+                // d^2/dq_n,a dq_{n+z},b = alpha M_bb Ds_b(a). On the diagonal block (z = 0) the
+                // entry (a, b) also receives alpha M_aa Ds_a(b): both ordered pairs land on
+                // the same lower-triangle entry, and a = b twice.
+                for (a, ds_a) in ds.iter().enumerate() {
+                    for (b, &ds_ab) in ds_a.iter().enumerate() {
+                        let v = alpha * self.dynamics.mass[b] * ds_ab;
                         if z == 0 {
-                            let (r, c) = (self.q_index(own, a), self.q_index(own, b));
-                            // (a, b) and (b, a) both receive this term: add it to the
-                            // lower-triangle entry once per ordered pair.
-                            if r > c {
-                                sink.add(r, c, v);
-                            } else if r < c {
-                                sink.add(c, r, v);
-                            } else {
-                                sink.add(r, c, 2.0 * v);
-                            }
+                            let v = if a == b { 2.0 * v } else { v };
+                            sink.add(self.q_index(own, a), self.q_index(own, b), v);
                         } else {
                             sink.add(self.q_index(own, a), self.q_index(other, b), v);
                         }
