@@ -413,7 +413,7 @@ impl RedundantTranscription {
     /// Adds sigma Hess J + sum_r lambda_r Hess c_r (unscaled) to the sink.
     fn add_hessian(&self, it: &Iterate, sigma: f64, lambda: &[f64], sink: &mut dyn ColumnSink) {
         let ctx = self.context();
-        let (nq, d, m, n) = (self.nq, self.d, self.m, self.problem.intervals);
+        let (d, m, n) = (self.d, self.m, self.problem.intervals);
         {
             let mut adapter = VarSink {
                 t: self,
