@@ -19,6 +19,7 @@ mod plot;
 mod progress;
 mod simulate;
 mod solve;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -83,6 +84,12 @@ enum Command {
     Check(check::CheckArgs),
     /// Draw the figures (SVG) and tables of any set of solution files.
     Plot(plot::PlotArgs),
+    /// Solve a grid of parameter values (--vary PATH=A:B:K or PATH=V1,V2,...), one worker
+    /// process per point; writes DIR/points/*/ and DIR/summary.csv.
+    ///
+    /// Exit status: 0 when every point of the shard succeeded, else the largest exit code
+    /// of its points (see below); 7 when interrupted before every point was solved.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Common overrides of a scenario.
@@ -118,6 +125,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Check(a) => check::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     ExitCode::from(code)
 }

@@ -2,6 +2,7 @@
 //! check of sense ([`convert`]), and errors that name the file, field and fix.
 pub mod convert;
 pub mod error;
+pub mod overrides;
 pub mod schema;
 
 pub use convert::{convert, Scenario};
@@ -27,4 +28,15 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         source,
     })?;
     parse(&text, &file)
+}
+
+/// Parses TOML text with the values at the overrides' paths replaced (see [`overrides`]);
+/// `file` names it in errors.
+pub fn parse_with_overrides(
+    text: &str,
+    file: &str,
+    overrides: &[overrides::Override],
+) -> Result<Scenario, overrides::OverrideError> {
+    let (text, _) = overrides::apply(text, file, overrides)?;
+    parse(&text, file).map_err(overrides::OverrideError::Scenario)
 }

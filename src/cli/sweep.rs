@@ -1,0 +1,676 @@
+//! `dmocc sweep`: solves a grid of parameter values, one worker process per point.
+//!
+//! Each point gets DIR/points/<index>_<label>/ with its scenario.toml (the overridden
+//! file), solution.json, trajectory.csv and solve.log (the worker's output). Ipopt with
+//! MUMPS is not thread-safe, so the points are solved by `dmocc solve` child processes.
+use super::progress::{install_interrupt_handler, interrupted};
+use super::{exit, status_code};
+use dmocc::ipopt::Status;
+use dmocc::ocp::criteria::CRITERION_NAMES;
+use dmocc::report::solution_file::write_atomically;
+use dmocc::report::SolutionFile;
+use dmocc::scenario::overrides::{self, Override};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use toml::Value;
+
+/// Arguments of `dmocc sweep`.
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// A parameter and its values: PATH=A:B:K (K evenly spaced values from A to B
+    /// inclusive) or PATH=V1,V2,... Repeat for a grid (the Cartesian product; the first
+    /// --vary varies slowest). PATH is a scenario path such as target.position[2],
+    /// time.duration, joints[1].bounds_deg[1], bodies[0].shape.radius, solver.starts;
+    /// aliases: T, N, target.x, target.y, target.z.
+    #[arg(long, value_name = "PATH=VALUES", required = true)]
+    vary: Vec<String>,
+    /// Output folder (default out/<scenario name>/sweep).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Number of worker processes solving points in parallel (0: one per CPU).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Solve only shard I of N (1-based): the points with index % N == I - 1.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Solve this criterion instead of the scenario's.
+    #[arg(long)]
+    criterion: Option<String>,
+    /// Do not show the progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// One varied parameter.
+struct Axis {
+    /// As given on the command line.
+    name: String,
+    /// Its values.
+    values: Vec<Value>,
+    /// The values' coordinates in [0, 1] for the nearest-neighbour warm start.
+    coords: Vec<f64>,
+}
+
+/// One grid point.
+struct Point {
+    index: usize,
+    /// Index into each axis's values.
+    at: Vec<usize>,
+    dir: PathBuf,
+    /// The overridden scenario text.
+    text: String,
+}
+
+/// A row of the summary.
+#[derive(Clone, Debug, Default)]
+struct Row {
+    status: String,
+    code: Option<u8>,
+    objective: Option<f64>,
+    iterations: Option<usize>,
+    seconds: Option<f64>,
+    criteria: BTreeMap<String, f64>,
+}
+
+impl Row {
+    fn pending() -> Row {
+        Row {
+            status: "pending".into(),
+            ..Row::default()
+        }
+    }
+
+    fn from_file(f: &SolutionFile, code: Option<u8>) -> Row {
+        Row {
+            status: f.status.clone(),
+            code: code.or_else(|| status_by_name(&f.status).map(status_code)),
+            objective: Some(f.objective),
+            iterations: Some(f.iterations),
+            seconds: Some(f.solve_seconds),
+            criteria: f.criteria.clone(),
+        }
+    }
+
+    fn succeeded(&self) -> bool {
+        self.status == Status::Succeeded.name() || self.status == "Solved_To_Acceptable_Level"
+    }
+}
+
+/// The Ipopt status with this name.
+fn status_by_name(name: &str) -> Option<Status> {
+    (-300..=10)
+        .filter_map(Status::from_code)
+        .find(|s| s.name() == name)
+}
+
+/// A number for labels and the summary: 12 significant digits, shortest form.
+fn tidy(x: f64) -> f64 {
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
+fn value_text(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Float(x) => format!("{}", tidy(*x)),
+        v => v.to_string(),
+    }
+}
+
+/// Parses `PATH=A:B:K` or `PATH=V1,V2,...`.
+fn parse_axis(arg: &str) -> Result<Axis, String> {
+    let (name, spec) = arg.split_once('=').ok_or_else(|| {
+        format!("--vary `{arg}`: expected PATH=A:B:K or PATH=V1,V2,... (e.g. T=0.5,1.0)")
+    })?;
+    let name = name.trim().to_string();
+    overrides::parse_path(&name).map_err(|e| format!("--vary {e}"))?;
+    let parts: Vec<&str> = spec.split(':').collect();
+    let values: Vec<Value> = if parts.len() == 3 {
+        let num = |s: &str| -> Result<f64, String> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("--vary `{arg}`: `{s}` is not a number"))
+        };
+        let (a, b) = (num(parts[0])?, num(parts[1])?);
+        let k: usize = parts[2]
+            .trim()
+            .parse()
+            .ok()
+            .filter(|&k| k >= 1)
+            .ok_or_else(|| {
+                format!("--vary `{arg}`: the count `{}` must be 1 or more", parts[2])
+            })?;
+        let ints = [parts[0], parts[1]]
+            .iter()
+            .all(|s| s.trim().parse::<i64>().is_ok());
+        (0..k)
+            .map(|i| {
+                let x = if k == 1 {
+                    a
+                } else {
+                    tidy(a + (b - a) * i as f64 / (k - 1) as f64)
+                };
+                if ints && x.fract() == 0.0 {
+                    Value::Integer(x as i64)
+                } else {
+                    Value::Float(x)
+                }
+            })
+            .collect()
+    } else if parts.len() == 1 {
+        spec.split(',')
+            .filter(|s| !s.trim().is_empty())
+            .map(overrides::parse_value)
+            .collect()
+    } else {
+        return Err(format!(
+            "--vary `{arg}`: a range is A:B:K (from A to B in K values)"
+        ));
+    };
+    if values.is_empty() {
+        return Err(format!("--vary `{arg}`: no values"));
+    }
+    let nums: Option<Vec<f64>> = values
+        .iter()
+        .map(|v| match v {
+            Value::Integer(i) => Some(*i as f64),
+            Value::Float(x) => Some(*x),
+            _ => None,
+        })
+        .collect();
+    let raw = nums.unwrap_or_else(|| (0..values.len()).map(|i| i as f64).collect());
+    let (lo, hi) = raw
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
+    let coords = raw
+        .iter()
+        .map(|&x| if hi > lo { (x - lo) / (hi - lo) } else { 0.0 })
+        .collect();
+    Ok(Axis {
+        name,
+        values,
+        coords,
+    })
+}
+
+/// Parses `I/N` (1 <= I <= N).
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard `{s}`: expected I/N with 1 <= I <= N, e.g. 2/8");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// A folder-name-safe short label of a point, e.g. `target.z0.04_T0.5`.
+fn label(axes: &[Axis], at: &[usize]) -> String {
+    axes.iter()
+        .zip(at)
+        .map(|(a, &j)| {
+            let s = format!("{}{}", a.name, value_text(&a.values[j]));
+            s.chars()
+                .filter_map(|c| match c {
+                    c if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '+') => Some(c),
+                    '[' | ']' | '"' | '\'' => None,
+                    _ => Some('-'),
+                })
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+/// The base text: the scenario with its name made explicit and the criterion replaced.
+fn base_text(text: &str, file: &Path, criterion: Option<&str>) -> Result<String, String> {
+    let shown = file.display().to_string();
+    let mut t: toml::Table = toml::from_str(text)
+        .map_err(|e| format!("{shown}: {}", e.to_string().trim_end()))?;
+    if !t.contains_key("name") {
+        let stem = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "scenario".into());
+        t.insert("name".into(), Value::String(stem));
+    }
+    if let Some(c) = criterion {
+        let entry = t
+            .entry("criterion")
+            .or_insert_with(|| Value::Table(toml::Table::new()));
+        if let Value::Table(ct) = entry {
+            ct.remove("terms");
+            ct.insert("name".into(), Value::String(c.to_string()));
+        }
+    }
+    toml::to_string(&t).map_err(|e| format!("{shown}: {e}"))
+}
+
+/// Whether the point was solved (Solve_Succeeded) from the same scenario.toml.
+fn already_solved(p: &Point) -> Option<SolutionFile> {
+    let old = std::fs::read_to_string(p.dir.join("scenario.toml")).ok()?;
+    if old != p.text {
+        return None;
+    }
+    let f = SolutionFile::read(&p.dir.join("solution.json")).ok()?;
+    (f.status == Status::Succeeded.name()).then_some(f)
+}
+
+/// The row of a point from its folder, when its scenario.toml is the current one.
+fn row_on_disk(p: &Point) -> Row {
+    let same = std::fs::read_to_string(p.dir.join("scenario.toml")).is_ok_and(|t| t == p.text);
+    match SolutionFile::read(&p.dir.join("solution.json")) {
+        Ok(f) if same => Row::from_file(&f, None),
+        _ => Row::pending(),
+    }
+}
+
+fn opt<T: ToString>(v: &Option<T>) -> String {
+    v.as_ref().map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// Writes DIR/summary.csv atomically.
+fn write_summary(dir: &Path, axes: &[Axis], points: &[Point], rows: &[Row]) -> Result<(), String> {
+    let mut out = String::from("index,label");
+    for a in axes {
+        let _ = write!(out, ",{}", a.name);
+    }
+    out.push_str(",status,exit_code,objective,iterations,solve_seconds");
+    for c in CRITERION_NAMES {
+        let _ = write!(out, ",{c}");
+    }
+    out.push('\n');
+    for (p, r) in points.iter().zip(rows) {
+        let name = p
+            .dir
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let _ = write!(out, "{},{name}", p.index);
+        for (a, &j) in axes.iter().zip(&p.at) {
+            let _ = write!(out, ",{}", value_text(&a.values[j]));
+        }
+        let _ = write!(
+            out,
+            ",{},{},{},{},{}",
+            r.status,
+            opt(&r.code),
+            opt(&r.objective),
+            opt(&r.iterations),
+            opt(&r.seconds)
+        );
+        for c in CRITERION_NAMES {
+            let _ = write!(out, ",{}", opt(&r.criteria.get(c)));
+        }
+        out.push('\n');
+    }
+    let path = dir.join("summary.csv");
+    write_atomically(&path, out.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// The progress bar on stderr (only on a terminal and without --quiet).
+struct Bar {
+    live: bool,
+    start: Instant,
+}
+
+impl Bar {
+    fn draw(&self, done: usize, total: usize, failed: usize, running: usize) {
+        if !self.live {
+            return;
+        }
+        let width = 30;
+        let filled = (done * width).checked_div(total).unwrap_or(width);
+        eprint!(
+            "\r[{}{}] {done}/{total} points  {failed} failed  {running} running  {:.1} s\x1b[K",
+            "#".repeat(filled),
+            "-".repeat(width - filled),
+            self.start.elapsed().as_secs_f64()
+        );
+        let _ = std::io::stderr().flush();
+    }
+
+    fn clear(&self) {
+        if self.live {
+            eprint!("\r\x1b[K");
+            let _ = std::io::stderr().flush();
+        }
+    }
+}
+
+/// A running worker.
+struct Job {
+    slot: usize,
+    child: Child,
+    forwarded: bool,
+}
+
+/// Starts `dmocc solve` on a point.
+fn spawn(p: &Point, warm: Option<&Path>) -> Result<Child, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find dmocc itself: {e}"))?;
+    let log = std::fs::File::create(p.dir.join("solve.log"))
+        .map_err(|e| format!("{}: {e}", p.dir.join("solve.log").display()))?;
+    let log2 = log.try_clone().map_err(|e| e.to_string())?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("solve")
+        .arg(p.dir.join("scenario.toml"))
+        .arg("--out")
+        .arg(&p.dir)
+        .arg("--quiet");
+    if let Some(w) = warm {
+        cmd.arg("--warm-start").arg(w);
+    }
+    // Its own process group: a Ctrl-C on the terminal reaches the sweep only, which
+    // forwards it once (a second one would make the worker quit without writing).
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt as _;
+        cmd.process_group(0);
+    }
+    cmd.stdin(Stdio::null())
+        .stdout(Stdio::from(log))
+        .stderr(Stdio::from(log2))
+        .spawn()
+        .map_err(|e| format!("cannot start a worker: {e}"))
+}
+
+/// The nearest solved point (normalised parameter space) to `p`.
+fn nearest<'a>(axes: &[Axis], p: &Point, solved: &'a [(Vec<usize>, PathBuf)]) -> Option<&'a Path> {
+    solved
+        .iter()
+        .map(|(at, file)| {
+            let d: f64 = axes
+                .iter()
+                .enumerate()
+                .map(|(k, a)| (a.coords[at[k]] - a.coords[p.at[k]]).powi(2))
+                .sum();
+            (d, file)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, f)| f.as_path())
+}
+
+/// Runs `dmocc sweep`.
+pub fn run(a: SweepArgs) -> u8 {
+    match sweep(a) {
+        Ok(code) => code,
+        Err((code, msg)) => {
+            eprintln!("error: {msg}");
+            code
+        }
+    }
+}
+
+fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
+    let input = |m: String| (exit::INPUT, m);
+    let (shard_i, shard_n) = match &a.shard {
+        Some(s) => parse_shard(s).map_err(|m| (exit::USAGE, m))?,
+        None => (1, 1),
+    };
+    let axes: Vec<Axis> = a
+        .vary
+        .iter()
+        .map(|v| parse_axis(v))
+        .collect::<Result<_, _>>()
+        .map_err(|m| (exit::USAGE, m))?;
+    let shown = a.scenario.display().to_string();
+    let text = std::fs::read_to_string(&a.scenario)
+        .map_err(|e| input(format!("{shown}: cannot read: {e}")))?;
+    let base = base_text(&text, &a.scenario, a.criterion.as_deref()).map_err(input)?;
+    let base_scenario = dmocc::scenario::parse(&base, &shown).map_err(|e| input(e.to_string()))?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| super::default_out(&base_scenario.name).join("sweep"));
+
+    // The grid, every point checked before anything is solved.
+    let total: usize = axes.iter().map(|x| x.values.len()).product();
+    let width = (total.saturating_sub(1)).to_string().len().max(3);
+    let mut points = Vec::with_capacity(total);
+    for index in 0..total {
+        let mut rest = index;
+        let mut at = vec![0; axes.len()];
+        for (k, x) in axes.iter().enumerate().rev() {
+            at[k] = rest % x.values.len();
+            rest /= x.values.len();
+        }
+        let os: Vec<Override> = axes
+            .iter()
+            .zip(&at)
+            .map(|(x, &j)| Override::new(&x.name, x.values[j].clone()))
+            .collect();
+        let (ptext, _) = overrides::apply(&base, &shown, &os).map_err(|e| input(e.to_string()))?;
+        let lbl = label(&axes, &at);
+        dmocc::scenario::parse(&ptext, &format!("{shown} at point {index} ({lbl})"))
+            .map_err(|e| input(e.to_string()))?;
+        points.push(Point {
+            index,
+            dir: out
+                .join("points")
+                .join(format!("{index:0width$}_{lbl}")),
+            at,
+            text: ptext,
+        });
+    }
+    let mine: Vec<usize> = (0..total)
+        .filter(|i| i % shard_n == shard_i - 1)
+        .collect();
+
+    // What earlier runs solved.
+    let mut rows: Vec<Row> = points.iter().map(row_on_disk).collect();
+    let mut solved: Vec<(Vec<usize>, PathBuf)> = points
+        .iter()
+        .zip(&rows)
+        .filter(|(_, r)| r.succeeded())
+        .map(|(p, _)| (p.at.clone(), p.dir.join("solution.json")))
+        .collect();
+    let mut queue: std::collections::VecDeque<usize> = Default::default();
+    let mut skipped = 0;
+    let mut codes: Vec<u8> = Vec::new();
+    for &i in &mine {
+        let p = &points[i];
+        if let Some(f) = already_solved(p) {
+            rows[i] = Row::from_file(&f, Some(exit::SUCCESS));
+            skipped += 1;
+            codes.push(exit::SUCCESS);
+        } else {
+            queue.push_back(i);
+        }
+    }
+    std::fs::create_dir_all(out.join("points"))
+        .map_err(|e| (exit::OTHER, format!("{}: cannot create: {e}", out.display())))?;
+    let shard_text = if shard_n > 1 {
+        format!(" (shard {shard_i}/{shard_n}: {} points)", mine.len())
+    } else {
+        String::new()
+    };
+    say!(
+        "sweep {}: {total} points{shard_text}, {} parameters; skipped {skipped} already solved; {} to solve",
+        base_scenario.name,
+        axes.len(),
+        queue.len()
+    );
+    write_summary(&out, &axes, &points, &rows).map_err(|m| (exit::OTHER, m))?;
+
+    let jobs = if a.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        a.jobs
+    };
+    install_interrupt_handler();
+    let bar = Bar {
+        live: !a.quiet && std::io::stderr().is_terminal(),
+        start: Instant::now(),
+    };
+    let mut running: Vec<Job> = Vec::new();
+    let (mut done, mut failed) = (skipped, 0usize);
+    let to_do = mine.len();
+    while !queue.is_empty() || !running.is_empty() {
+        while running.len() < jobs && !interrupted() {
+            let Some(i) = queue.pop_front() else { break };
+            let p = &points[i];
+            let prepared = std::fs::create_dir_all(&p.dir)
+                .map_err(|e| e.to_string())
+                .and_then(|_| {
+                    let current = std::fs::read_to_string(p.dir.join("scenario.toml"));
+                    if current.as_deref().ok() != Some(p.text.as_str()) {
+                        write_atomically(&p.dir.join("scenario.toml"), p.text.as_bytes())
+                            .map_err(|e| e.to_string())?;
+                    }
+                    for old in ["solution.json", "trajectory.csv"] {
+                        let _ = std::fs::remove_file(p.dir.join(old));
+                    }
+                    Ok(())
+                });
+            let warm = nearest(&axes, p, &solved).map(Path::to_path_buf);
+            match prepared.and_then(|_| spawn(p, warm.as_deref())) {
+                Ok(child) => {
+                    rows[i].status = "running".into();
+                    running.push(Job {
+                        slot: i,
+                        child,
+                        forwarded: false,
+                    })
+                }
+                Err(m) => {
+                    bar.clear();
+                    eprintln!("error: point {}: {m}", p.index);
+                    rows[i] = Row {
+                        status: "failed_to_start".into(),
+                        code: Some(exit::OTHER),
+                        ..Row::default()
+                    };
+                    codes.push(exit::OTHER);
+                    done += 1;
+                    failed += 1;
+                }
+            }
+        }
+        if interrupted() {
+            queue.clear();
+            for job in running.iter_mut().filter(|j| !j.forwarded) {
+                job.forwarded = true;
+                let _ = Command::new("kill")
+                    .args(["-INT", &job.child.id().to_string()])
+                    .status();
+            }
+        }
+        bar.draw(done, to_do, failed, running.len());
+        std::thread::sleep(Duration::from_millis(50));
+        let mut k = 0;
+        while k < running.len() {
+            let status = match running[k].child.try_wait() {
+                Ok(Some(s)) => s,
+                Ok(None) => {
+                    k += 1;
+                    continue;
+                }
+                Err(_) => {
+                    let _ = running[k].child.wait();
+                    continue;
+                }
+            };
+            let job = running.swap_remove(k);
+            let p = &points[job.slot];
+            let code = status
+                .code()
+                .and_then(|c| u8::try_from(c).ok())
+                .unwrap_or(exit::OTHER);
+            let row = match SolutionFile::read(&p.dir.join("solution.json")) {
+                Ok(f) => Row::from_file(&f, Some(code)),
+                Err(_) => Row {
+                    status: "no_solution".into(),
+                    code: Some(code),
+                    ..Row::default()
+                },
+            };
+            done += 1;
+            if code != exit::SUCCESS {
+                failed += 1;
+            }
+            if row.succeeded() {
+                solved.push((p.at.clone(), p.dir.join("solution.json")));
+            }
+            bar.clear();
+            say!(
+                "  point {:>width$} {:<40} {:<28} exit {code}  objective {}  iterations {}  {:.2} s",
+                p.index,
+                p.dir.file_name().unwrap_or_default().to_string_lossy(),
+                row.status,
+                row.objective.map_or("-".into(), |o| format!("{o:.8e}")),
+                opt(&row.iterations),
+                row.seconds.unwrap_or(0.0)
+            );
+            if code != exit::SUCCESS && row.status == "no_solution" {
+                eprintln!(
+                    "  point {}: see {}",
+                    p.index,
+                    p.dir.join("solve.log").display()
+                );
+            }
+            codes.push(code);
+            rows[job.slot] = row;
+            if let Err(m) = write_summary(&out, &axes, &points, &rows) {
+                eprintln!("error: {m}");
+            }
+        }
+    }
+    bar.clear();
+    // Other shards may have finished points meanwhile.
+    for (i, p) in points.iter().enumerate() {
+        if i % shard_n != shard_i - 1 {
+            rows[i] = row_on_disk(p);
+        }
+    }
+    write_summary(&out, &axes, &points, &rows).map_err(|m| (exit::OTHER, m))?;
+    let mut code = codes.iter().copied().max().unwrap_or(exit::SUCCESS);
+    let not_run = to_do - done;
+    if not_run > 0 {
+        code = code.max(exit::INTERRUPTED);
+    }
+    say!(
+        "sweep: {done}/{to_do} points done ({skipped} skipped, {failed} failed{}) in {:.1} s; wrote {}",
+        if not_run > 0 {
+            format!(", {not_run} not started: interrupted")
+        } else {
+            String::new()
+        },
+        bar.start.elapsed().as_secs_f64(),
+        out.join("summary.csv").display()
+    );
+    Ok(code)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes() {
+        let a = parse_axis("target.z=0.02:0.06:5").unwrap();
+        let v: Vec<String> = a.values.iter().map(value_text).collect();
+        assert_eq!(v, ["0.02", "0.03", "0.04", "0.05", "0.06"]);
+        assert_eq!(a.coords, [0.0, 0.25, 0.5, 0.75, 1.0]);
+        let n = parse_axis("N=10:30:3").unwrap();
+        assert_eq!(n.values, [10, 20, 30].map(Value::Integer));
+        let t = parse_axis("T=0.5,1.0").unwrap();
+        assert_eq!(t.values, [0.5, 1.0].map(Value::Float));
+        assert!(parse_axis("T").is_err());
+        assert!(parse_axis("T=1:2").is_err());
+        assert!(parse_axis("T=1:2:0").is_err());
+        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+        assert!(parse_shard("0/3").is_err() && parse_shard("4/3").is_err());
+        assert_eq!(label(&[a, t], &[1, 0]), "target.z0.03_T0.5");
+        assert_eq!(status_by_name("User_Requested_Stop"), Some(Status::UserRequestedStop));
+    }
+}
