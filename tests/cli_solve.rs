@@ -97,7 +97,10 @@ fn success_exits_0() {
     let dir = fresh("success");
     let o = solve(
         &dir,
-        &finger(&[("intervals = 50", "intervals = 10"), ("starts = 8", "starts = 1")]),
+        &finger(&[
+            ("intervals = 50", "intervals = 10"),
+            ("starts = 8", "starts = 1"),
+        ]),
         &[],
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -137,7 +140,10 @@ fn infeasible_problem_exits_with_its_status_code() {
         &finger(&[
             ("intervals = 50", "intervals = 10"),
             ("starts = 8", "starts = 1"),
-            ("torque_bounds = [-1.0, 1.0]", "torque_bounds = [-1e-6, 1e-6]"),
+            (
+                "torque_bounds = [-1.0, 1.0]",
+                "torque_bounds = [-1e-6, 1e-6]",
+            ),
         ]),
         &[],
     );

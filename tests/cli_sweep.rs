@@ -108,17 +108,32 @@ fn two_by_two_grid_with_two_jobs_then_a_rerun_skips_everything() {
         let objective: f64 = r[col("objective")].parse().unwrap();
         assert!(objective.is_finite() && objective > 0.0, "{objective}");
         let effort: f64 = r[col("min_effort")].parse().unwrap();
-        assert!((effort - objective).abs() <= 1e-12 * objective, "{effort} {objective}");
+        assert!(
+            (effort - objective).abs() <= 1e-12 * objective,
+            "{effort} {objective}"
+        );
         let iterations: usize = r[col("iterations")].parse().unwrap();
         assert!(iterations > 0);
         assert!(r[col("solve_seconds")].parse::<f64>().unwrap() >= 0.0);
     }
+    // The first two points (one per worker) start from the default guess, the others from
+    // the nearest solved point.
+    let warm: Vec<&str> = rows.iter().map(|r| r[col("warm_start")].as_str()).collect();
+    assert_eq!(&warm[..2], ["", ""], "{warm:?}");
+    for w in &warm[2..] {
+        assert!(folders.contains(*w), "{warm:?}");
+    }
+    eprintln!("warm starts: {warm:?}");
     assert_eq!(
-        rows.iter().map(|r| r[col("target.z")].as_str()).collect::<Vec<_>>(),
+        rows.iter()
+            .map(|r| r[col("target.z")].as_str())
+            .collect::<Vec<_>>(),
         ["0.035", "0.035", "0.045", "0.045"]
     );
     assert_eq!(
-        rows.iter().map(|r| r[col("T")].as_str()).collect::<Vec<_>>(),
+        rows.iter()
+            .map(|r| r[col("T")].as_str())
+            .collect::<Vec<_>>(),
         ["0.9", "1", "0.9", "1"]
     );
     eprintln!("first run:\n{}", text(&o));
@@ -127,7 +142,11 @@ fn two_by_two_grid_with_two_jobs_then_a_rerun_skips_everything() {
     let before = mtimes(&out);
     let o = sweep(&file, &out, &["--jobs", "2"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(text(&o).contains("skipped 4 already solved"), "{}", text(&o));
+    assert!(
+        text(&o).contains("skipped 4 already solved"),
+        "{}",
+        text(&o)
+    );
     assert_eq!(mtimes(&out), before);
     assert_eq!(summary(&out).1.len(), 4);
 
@@ -138,7 +157,11 @@ fn two_by_two_grid_with_two_jobs_then_a_rerun_skips_everything() {
     std::fs::write(&file, changed).unwrap();
     let o = sweep(&file, &out, &["--jobs", "2", "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(text(&o).contains("skipped 0 already solved"), "{}", text(&o));
+    assert!(
+        text(&o).contains("skipped 0 already solved"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]
@@ -160,12 +183,19 @@ fn shards_cover_the_grid_exactly_once() {
     assert_eq!(all.len(), 4);
     assert!(first.is_subset(&all));
     // The second shard skipped nothing: the first shard's points are not its own.
-    assert!(text(&o2).contains("skipped 0 already solved"), "{}", text(&o2));
+    assert!(
+        text(&o2).contains("skipped 0 already solved"),
+        "{}",
+        text(&o2)
+    );
     // After both shards the summary is complete.
     let (header, rows) = summary(&out);
     let status = header.iter().position(|h| h == "status").unwrap();
     assert_eq!(rows.len(), 4);
-    assert!(rows.iter().all(|r| r[status] == "Solve_Succeeded"), "{rows:?}");
+    assert!(
+        rows.iter().all(|r| r[status] == "Solve_Succeeded"),
+        "{rows:?}"
+    );
     let bad = Command::new(EXE)
         .arg("sweep")
         .arg(&file)
@@ -196,5 +226,58 @@ fn a_bad_path_fails_with_exit_1_naming_it() {
         assert!(err.contains(named), "{vary}: {err}");
         assert!(err.contains("finger.toml"), "{vary}: {err}");
         assert!(points(&out).is_empty());
+    }
+}
+
+#[test]
+fn an_interrupted_sweep_keeps_its_summary_and_the_iterate() {
+    let (dir, file) = setup("interrupt");
+    let slow = std::fs::read_to_string(&file)
+        .unwrap()
+        .replacen("intervals = 10", "intervals = 200", 1)
+        .replacen("name = \"min_effort\"", "name = \"min_jerk\"", 1);
+    std::fs::write(&file, slow).unwrap();
+    let out = dir.join("out");
+    let t0 = std::time::Instant::now();
+    let child = Command::new(EXE)
+        .arg("sweep")
+        .arg(&file)
+        .args(["--vary", "T=1.0,1.1", "--jobs", "1", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    eprintln!(
+        "sweep stopped {:.3} s after the start (SIGINT at 1.5 s)\n{}",
+        t0.elapsed().as_secs_f64(),
+        text(&o)
+    );
+    assert_eq!(o.status.code(), Some(7), "{}", text(&o));
+    let (header, rows) = summary(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0][col("status")], "User_Requested_Stop");
+    assert_eq!(rows[0][col("exit_code")], "7");
+    assert_eq!(rows[1][col("status")], "pending");
+    let point = out
+        .join("points")
+        .join(points(&out).into_iter().next().unwrap());
+    let f = dmocc::report::SolutionFile::read(&point.join("solution.json")).unwrap();
+    assert_eq!(f.status, "User_Requested_Stop");
+    assert_eq!((f.u.len(), f.tau.len()), (201, 200));
+    assert_eq!(points(&out).len(), 1);
+    for d in [&out, &point] {
+        for e in std::fs::read_dir(d).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().to_string();
+            assert!(!name.contains(".tmp"), "leftover {name}");
+        }
     }
 }

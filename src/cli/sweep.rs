@@ -76,6 +76,8 @@ struct Row {
     iterations: Option<usize>,
     seconds: Option<f64>,
     criteria: BTreeMap<String, f64>,
+    /// The point folder of the warm start (empty: the default guess).
+    warm: String,
 }
 
 impl Row {
@@ -94,6 +96,7 @@ impl Row {
             iterations: Some(f.iterations),
             seconds: Some(f.solve_seconds),
             criteria: f.criteria.clone(),
+            warm: String::new(),
         }
     }
 
@@ -142,9 +145,7 @@ fn parse_axis(arg: &str) -> Result<Axis, String> {
             .parse()
             .ok()
             .filter(|&k| k >= 1)
-            .ok_or_else(|| {
-                format!("--vary `{arg}`: the count `{}` must be 1 or more", parts[2])
-            })?;
+            .ok_or_else(|| format!("--vary `{arg}`: the count `{}` must be 1 or more", parts[2]))?;
         let ints = [parts[0], parts[1]]
             .iter()
             .all(|s| s.trim().parse::<i64>().is_ok());
@@ -235,8 +236,8 @@ fn label(axes: &[Axis], at: &[usize]) -> String {
 /// The base text: the scenario with its name made explicit and the criterion replaced.
 fn base_text(text: &str, file: &Path, criterion: Option<&str>) -> Result<String, String> {
     let shown = file.display().to_string();
-    let mut t: toml::Table = toml::from_str(text)
-        .map_err(|e| format!("{shown}: {}", e.to_string().trim_end()))?;
+    let mut t: toml::Table =
+        toml::from_str(text).map_err(|e| format!("{shown}: {}", e.to_string().trim_end()))?;
     if !t.contains_key("name") {
         let stem = file
             .file_stem()
@@ -256,6 +257,30 @@ fn base_text(text: &str, file: &Path, criterion: Option<&str>) -> Result<String,
     toml::to_string(&t).map_err(|e| format!("{shown}: {e}"))
 }
 
+/// The warm start recorded in the first line of the point's solve.log.
+fn warm_on_disk(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("solve.log"))
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .next()
+                .and_then(|l| l.strip_prefix(WARM_PREFIX))
+                .map(warm_label)
+        })
+        .unwrap_or_default()
+}
+
+/// The point folder's name of a warm-start file (empty for `none`, the default guess).
+fn warm_label(path: &str) -> String {
+    let p = Path::new(path.trim());
+    match p.parent().and_then(|d| d.file_name()) {
+        Some(name) => name.to_string_lossy().to_string(),
+        None => String::new(),
+    }
+}
+
+const WARM_PREFIX: &str = "# warm start: ";
+
 /// Whether the point was solved (Solve_Succeeded) from the same scenario.toml.
 fn already_solved(p: &Point) -> Option<SolutionFile> {
     let old = std::fs::read_to_string(p.dir.join("scenario.toml")).ok()?;
@@ -270,7 +295,10 @@ fn already_solved(p: &Point) -> Option<SolutionFile> {
 fn row_on_disk(p: &Point) -> Row {
     let same = std::fs::read_to_string(p.dir.join("scenario.toml")).is_ok_and(|t| t == p.text);
     match SolutionFile::read(&p.dir.join("solution.json")) {
-        Ok(f) if same => Row::from_file(&f, None),
+        Ok(f) if same => Row {
+            warm: warm_on_disk(&p.dir),
+            ..Row::from_file(&f, None)
+        },
         _ => Row::pending(),
     }
 }
@@ -285,7 +313,7 @@ fn write_summary(dir: &Path, axes: &[Axis], points: &[Point], rows: &[Row]) -> R
     for a in axes {
         let _ = write!(out, ",{}", a.name);
     }
-    out.push_str(",status,exit_code,objective,iterations,solve_seconds");
+    out.push_str(",status,exit_code,objective,iterations,solve_seconds,warm_start");
     for c in CRITERION_NAMES {
         let _ = write!(out, ",{c}");
     }
@@ -302,12 +330,13 @@ fn write_summary(dir: &Path, axes: &[Axis], points: &[Point], rows: &[Row]) -> R
         }
         let _ = write!(
             out,
-            ",{},{},{},{},{}",
+            ",{},{},{},{},{},{}",
             r.status,
             opt(&r.code),
             opt(&r.objective),
             opt(&r.iterations),
-            opt(&r.seconds)
+            opt(&r.seconds),
+            r.warm
         );
         for c in CRITERION_NAMES {
             let _ = write!(out, ",{}", opt(&r.criteria.get(c)));
@@ -351,6 +380,7 @@ impl Bar {
 /// A running worker.
 struct Job {
     slot: usize,
+    warm: String,
     child: Child,
     forwarded: bool,
 }
@@ -358,8 +388,14 @@ struct Job {
 /// Starts `dmocc solve` on a point.
 fn spawn(p: &Point, warm: Option<&Path>) -> Result<Child, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot find dmocc itself: {e}"))?;
-    let log = std::fs::File::create(p.dir.join("solve.log"))
-        .map_err(|e| format!("{}: {e}", p.dir.join("solve.log").display()))?;
+    let log_path = p.dir.join("solve.log");
+    let mut log =
+        std::fs::File::create(&log_path).map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let _ = writeln!(
+        log,
+        "{WARM_PREFIX}{}",
+        warm.map_or("none".to_string(), |w| w.display().to_string())
+    );
     let log2 = log.try_clone().map_err(|e| e.to_string())?;
     let mut cmd = Command::new(exe);
     cmd.arg("solve")
@@ -451,20 +487,25 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             .collect();
         let (ptext, _) = overrides::apply(&base, &shown, &os).map_err(|e| input(e.to_string()))?;
         let lbl = label(&axes, &at);
+        let values: Vec<String> = axes
+            .iter()
+            .zip(&at)
+            .map(|(x, &j)| format!("{} = {}", x.name, value_text(&x.values[j])))
+            .collect();
+        let ptext = format!(
+            "# dmocc sweep point {index} of {total}: {}\n{ptext}",
+            values.join(", ")
+        );
         dmocc::scenario::parse(&ptext, &format!("{shown} at point {index} ({lbl})"))
             .map_err(|e| input(e.to_string()))?;
         points.push(Point {
             index,
-            dir: out
-                .join("points")
-                .join(format!("{index:0width$}_{lbl}")),
+            dir: out.join("points").join(format!("{index:0width$}_{lbl}")),
             at,
             text: ptext,
         });
     }
-    let mine: Vec<usize> = (0..total)
-        .filter(|i| i % shard_n == shard_i - 1)
-        .collect();
+    let mine: Vec<usize> = (0..total).filter(|i| i % shard_n == shard_i - 1).collect();
 
     // What earlier runs solved.
     let mut rows: Vec<Row> = points.iter().map(row_on_disk).collect();
@@ -480,24 +521,31 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
     for &i in &mine {
         let p = &points[i];
         if let Some(f) = already_solved(p) {
-            rows[i] = Row::from_file(&f, Some(exit::SUCCESS));
+            rows[i] = Row {
+                warm: warm_on_disk(&p.dir),
+                ..Row::from_file(&f, Some(exit::SUCCESS))
+            };
             skipped += 1;
             codes.push(exit::SUCCESS);
         } else {
             queue.push_back(i);
         }
     }
-    std::fs::create_dir_all(out.join("points"))
-        .map_err(|e| (exit::OTHER, format!("{}: cannot create: {e}", out.display())))?;
+    std::fs::create_dir_all(out.join("points")).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot create: {e}", out.display()),
+        )
+    })?;
     let shard_text = if shard_n > 1 {
         format!(" (shard {shard_i}/{shard_n}: {} points)", mine.len())
     } else {
         String::new()
     };
     say!(
-        "sweep {}: {total} points{shard_text}, {} parameters; skipped {skipped} already solved; {} to solve",
+        "sweep {}: {total} points{shard_text} varying {}; skipped {skipped} already solved; {} to solve",
         base_scenario.name,
-        axes.len(),
+        axes.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", "),
         queue.len()
     );
     write_summary(&out, &axes, &points, &rows).map_err(|m| (exit::OTHER, m))?;
@@ -538,6 +586,10 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
                     rows[i].status = "running".into();
                     running.push(Job {
                         slot: i,
+                        warm: warm
+                            .as_deref()
+                            .map(|w| warm_label(&w.display().to_string()))
+                            .unwrap_or_default(),
                         child,
                         forwarded: false,
                     })
@@ -593,6 +645,10 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
                     code: Some(code),
                     ..Row::default()
                 },
+            };
+            let row = Row {
+                warm: job.warm.clone(),
+                ..row
             };
             done += 1;
             if code != exit::SUCCESS {
@@ -660,7 +716,9 @@ mod tests {
         let a = parse_axis("target.z=0.02:0.06:5").unwrap();
         let v: Vec<String> = a.values.iter().map(value_text).collect();
         assert_eq!(v, ["0.02", "0.03", "0.04", "0.05", "0.06"]);
-        assert_eq!(a.coords, [0.0, 0.25, 0.5, 0.75, 1.0]);
+        for (c, x) in a.coords.iter().zip([0.0, 0.25, 0.5, 0.75, 1.0]) {
+            assert!((c - x).abs() < 1e-12, "{c} {x}");
+        }
         let n = parse_axis("N=10:30:3").unwrap();
         assert_eq!(n.values, [10, 20, 30].map(Value::Integer));
         let t = parse_axis("T=0.5,1.0").unwrap();
@@ -671,6 +729,9 @@ mod tests {
         assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
         assert!(parse_shard("0/3").is_err() && parse_shard("4/3").is_err());
         assert_eq!(label(&[a, t], &[1, 0]), "target.z0.03_T0.5");
-        assert_eq!(status_by_name("User_Requested_Stop"), Some(Status::UserRequestedStop));
+        assert_eq!(
+            status_by_name("User_Requested_Stop"),
+            Some(Status::UserRequestedStop)
+        );
     }
 }

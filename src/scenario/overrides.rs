@@ -265,11 +265,7 @@ pub fn set(root: &mut Table, path: &str, value: Value) -> Result<bool, String> {
             }
         }
     }
-    let new = if created {
-        value
-    } else {
-        coerce(node, value)?
-    };
+    let new = if created { value } else { coerce(node, value)? };
     *node = new;
     Ok(created)
 }
@@ -287,13 +283,12 @@ pub fn apply(
     })?;
     let mut created = Vec::new();
     for o in overrides {
-        let new = set(&mut root, &o.path, o.value.clone()).map_err(|message| {
-            OverrideError::Path {
+        let new =
+            set(&mut root, &o.path, o.value.clone()).map_err(|message| OverrideError::Path {
                 file: file.to_string(),
                 path: o.path.clone(),
                 message,
-            }
-        })?;
+            })?;
         if new {
             created.push(o.path.clone());
         }
