@@ -89,10 +89,11 @@ fn two_by_two_grid_with_two_jobs_then_a_rerun_skips_everything() {
             assert!(out.join("points").join(p).join(f).exists(), "{p}/{f}");
         }
     }
-    assert!(folders.contains("000_target.z0.035_T0.9"), "{folders:?}");
-    assert!(folders.contains("003_target.z0.045_T1"), "{folders:?}");
+    assert!(folders.contains("000_target.z=0.035_T=0.9"), "{folders:?}");
+    assert!(folders.contains("003_target.z=0.045_T=1"), "{folders:?}");
     // The point's scenario is the overridden file.
-    let s = std::fs::read_to_string(out.join("points/001_target.z0.035_T1/scenario.toml")).unwrap();
+    let s =
+        std::fs::read_to_string(out.join("points/001_target.z=0.035_T=1/scenario.toml")).unwrap();
     let t: toml::Table = toml::from_str(&s).unwrap();
     assert_eq!(t["time"]["duration"].as_float(), Some(1.0));
     assert_eq!(t["time"]["intervals"].as_integer(), Some(10));
@@ -173,7 +174,7 @@ fn shards_cover_the_grid_exactly_once() {
     let first = points(&out);
     assert_eq!(
         first,
-        ["000_target.z0.035_T0.9", "002_target.z0.045_T0.9"]
+        ["000_target.z=0.035_T=0.9", "002_target.z=0.045_T=0.9"]
             .map(String::from)
             .into()
     );

@@ -215,16 +215,19 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((i, n))
 }
 
-/// A folder-name-safe short label of a point, e.g. `target.z0.04_T0.5`.
+/// A folder-name-safe short label of a point, e.g. `target.z=0.04_T=0.5`.
 fn label(axes: &[Axis], at: &[usize]) -> String {
     axes.iter()
         .zip(at)
         .map(|(a, &j)| {
-            let s = format!("{}{}", a.name, value_text(&a.values[j]));
+            let key = a.name.replace('[', ".").replace(']', "");
+            let s = format!("{key}={}", value_text(&a.values[j]));
             s.chars()
                 .filter_map(|c| match c {
-                    c if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '+') => Some(c),
-                    '[' | ']' | '"' | '\'' => None,
+                    c if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '+' | '=' | '_') => {
+                        Some(c)
+                    }
+                    '"' | '\'' => None,
                     _ => Some('-'),
                 })
                 .collect::<String>()
@@ -728,7 +731,9 @@ mod tests {
         assert!(parse_axis("T=1:2:0").is_err());
         assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
         assert!(parse_shard("0/3").is_err() && parse_shard("4/3").is_err());
-        assert_eq!(label(&[a, t], &[1, 0]), "target.z0.03_T0.5");
+        assert_eq!(label(&[a, t], &[1, 0]), "target.z=0.03_T=0.5");
+        let p = parse_axis("joints[1].bounds_deg[1]=90,100").unwrap();
+        assert_eq!(label(&[p], &[1]), "joints.1.bounds_deg.1=100");
         assert_eq!(
             status_by_name("User_Requested_Stop"),
             Some(Status::UserRequestedStop)
