@@ -214,6 +214,7 @@ fn a_bad_path_fails_with_exit_1_naming_it() {
         ("target.w=0.1,0.2", "target.w"),
         ("joints[7].bounds_deg[1]=90,100", "joints[7].bounds_deg[1]"),
         ("time.intervals=10.5,11", "time.intervals"),
+        ("joints[x].bounds_deg=1", "joints[x].bounds_deg"),
     ] {
         let o = Command::new(EXE)
             .arg("sweep")

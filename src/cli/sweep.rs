@@ -456,6 +456,14 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         Some(s) => parse_shard(s).map_err(|m| (exit::USAGE, m))?,
         None => (1, 1),
     };
+    // A path that cannot exist is bad input (1), like one the scenario lacks; a malformed
+    // list of values is a bad command line (2).
+    for v in &a.vary {
+        if let Some((path, _)) = v.split_once('=') {
+            overrides::parse_path(path.trim())
+                .map_err(|e| input(format!("{}: --vary {e}", a.scenario.display())))?;
+        }
+    }
     let axes: Vec<Axis> = a
         .vary
         .iter()
