@@ -87,8 +87,10 @@ enum Command {
     /// Solve a grid of parameter values (--vary PATH=A:B:K or PATH=V1,V2,...), one worker
     /// process per point; writes DIR/points/*/ and DIR/summary.csv.
     ///
-    /// Exit status: 0 when every point of the shard succeeded, else the largest exit code
-    /// of its points (see below); 7 when interrupted before every point was solved.
+    /// Each point warm-starts from the nearest point solved so far. A rerun skips the
+    /// points already solved (Solve_Succeeded from the same scenario.toml). Exit status: 0
+    /// when every point of the shard succeeded, else the largest exit code of its points
+    /// (the codes of `dmocc --help`); 7 when interrupted before every point was solved.
     Sweep(sweep::SweepArgs),
 }
 

@@ -31,7 +31,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "PATH=VALUES", required = true)]
     vary: Vec<String>,
     /// Output folder (default out/<scenario name>/sweep).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Number of worker processes solving points in parallel (0: one per CPU).
     #[arg(long, default_value_t = 1)]
@@ -40,7 +40,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// Solve this criterion instead of the scenario's.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     criterion: Option<String>,
     /// Do not show the progress bar.
     #[arg(long, short)]
@@ -503,10 +503,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             .zip(&at)
             .map(|(x, &j)| format!("{} = {}", x.name, value_text(&x.values[j])))
             .collect();
-        let ptext = format!(
-            "# dmocc sweep point {index} of {total}: {}\n{ptext}",
-            values.join(", ")
-        );
+        let ptext = format!("# dmocc sweep point: {}\n{ptext}", values.join(", "));
         dmocc::scenario::parse(&ptext, &format!("{shown} at point {index} ({lbl})"))
             .map_err(|e| input(e.to_string()))?;
         points.push(Point {
