@@ -481,4 +481,42 @@ starts = 8
             "{e}"
         );
     }
+
+    #[test]
+    fn parse_with_overrides_converts_the_overridden_scenario() {
+        let text = include_str!("../../scenarios/index_finger.toml");
+        let s = crate::scenario::parse_with_overrides(
+            text,
+            "index_finger.toml",
+            &[
+                Override::new("T", Value::Float(0.5)),
+                Override::new("N", Value::Integer(20)),
+                Override::new("target.z", Value::Float(0.05)),
+                Override::new("solver.starts", Value::Integer(1)),
+                Override::new("joints[1].bounds_deg[1]", Value::Integer(90)),
+                Override::new("criterion.name", Value::String("min_jerk".into())),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.problem.duration, 0.5);
+        assert_eq!(s.problem.intervals, 20);
+        assert_eq!(s.options.starts, 1);
+        assert!((s.problem.joint_bounds[1].1 - 90f64.to_radians()).abs() < 1e-15);
+        assert_eq!(s.problem.criterion.name(), "min_jerk");
+        match &s.problem.target {
+            crate::ocp::Target::Point { position, .. } => {
+                assert_eq!(position.as_slice(), [0.0, 0.049, 0.05])
+            }
+            _ => panic!("a point target"),
+        }
+        // Out of range after the override: the scenario's own check names the field.
+        let e = crate::scenario::parse_with_overrides(
+            text,
+            "index_finger.toml",
+            &[Override::new("N", Value::Integer(2))],
+        )
+        .unwrap_err();
+        assert!(matches!(e, OverrideError::Scenario(_)), "{e}");
+        assert!(e.to_string().contains("time.intervals"), "{e}");
+    }
 }
