@@ -83,7 +83,14 @@ pub fn run(a: CompareArgs) -> u8 {
                 worst = worst.max(exit::OTHER);
             }
         }
-        let code = status_code(sol.status);
+        if let Some(e) = &sol.error {
+            eprintln!("error: {name}: evaluation failed: {e}; wrote the last point evaluated");
+        }
+        let code = if sol.starts.interrupted {
+            exit::INTERRUPTED
+        } else {
+            status_code(sol.status)
+        };
         if code != exit::SUCCESS {
             worst = worst.max(code);
         }

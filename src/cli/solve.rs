@@ -99,6 +99,19 @@ pub fn run(a: SolveArgs) -> u8 {
         r.del_max, r.initial_momentum, r.final_momentum, r.target, r.bound_violation, r.holonomic
     );
     say!("  wrote {}/solution.json and trajectory.csv", dir.display());
+    if let Some(e) = &sol.error {
+        eprintln!(
+            "error: {}: evaluation failed: {e}; wrote the last point evaluated",
+            s.file
+        );
+    }
+    if sol.starts.interrupted {
+        eprintln!(
+            "interrupted after {} of the starts; wrote the best solution found",
+            sol.starts.tried
+        );
+        return exit::INTERRUPTED;
+    }
     status_code(sol.status)
 }
 
@@ -127,7 +140,9 @@ fn write_guess(
             reached_best: 0,
             best: 0,
             objectives: Vec::new(),
+            interrupted: false,
         },
+        error: None,
     };
     let res = dmocc::ocp::checks::residuals(&nlp, &guess);
     let mut file =

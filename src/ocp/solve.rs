@@ -70,6 +70,10 @@ pub struct OcpSolution {
     pub history: Vec<IterationRecord>,
     /// Starts tried and how many reached the best objective (to 1e-6 relative).
     pub starts: StartSummary,
+    /// The evaluation error that stopped the solve (a callback that panicked or produced a
+    /// non-finite number); the trajectory is then the last point evaluated with finite
+    /// numbers and the status `InvalidNumberDetected`.
+    pub error: Option<String>,
 }
 
 /// What a multi-start found.
@@ -85,6 +89,8 @@ pub struct StartSummary {
     pub best: usize,
     /// Objective of every start (NaN for failures).
     pub objectives: Vec<f64>,
+    /// Whether the user stopped the multi-start (Ctrl-C) before its last start.
+    pub interrupted: bool,
 }
 
 /// Solves from `start` (or the default guess), with `progress` called every iteration.
@@ -96,25 +102,54 @@ pub fn solve_from(
 ) -> Result<OcpSolution, SolveError> {
     let mut nlp = Transcription::new(problem.clone(), start)?;
     let solver = Solver::new(settings.clone());
-    let sol = solver.solve_with_callback(&mut nlp, |r| progress(r))?;
-    let mut trajectory = nlp.iterate(&sol.x);
+    let (status, x, iterations, seconds, history, error) = match solver
+        .solve_with_callback(&mut nlp, |r| progress(r))
+    {
+        Ok(sol) => (
+            sol.status,
+            sol.x,
+            sol.iterations,
+            sol.wall_time.as_secs_f64(),
+            sol.history,
+            None,
+        ),
+        Err(e @ (ipopt::Error::CallbackPanicked { .. } | ipopt::Error::NonFiniteValue { .. })) => {
+            let mut x = vec![0.0; nlp.layout().len()];
+            match nlp.last_good_point() {
+                Some(good) => x.copy_from_slice(good),
+                None => start.to_x(nlp.layout(), &mut x),
+            }
+            (
+                Status::InvalidNumberDetected,
+                x,
+                0,
+                0.0,
+                Vec::new(),
+                Some(e.to_string()),
+            )
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let mut trajectory = nlp.iterate(&x);
     clamp_to_bounds(problem, &mut trajectory);
     let objective = problem.criterion.value(&nlp.context(), &trajectory);
     Ok(OcpSolution {
         criterion: problem.criterion.name(),
-        status: sol.status,
+        status,
         objective,
-        iterations: sol.iterations,
-        solve_seconds: sol.wall_time.as_secs_f64(),
+        iterations,
+        solve_seconds: seconds,
         trajectory,
-        history: sol.history,
+        history,
         starts: StartSummary {
             tried: 1,
-            converged: usize::from(sol.status.is_success()),
-            reached_best: usize::from(sol.status.is_success()),
+            converged: usize::from(status.is_success()),
+            reached_best: usize::from(status.is_success()),
             best: 0,
             objectives: vec![objective],
+            interrupted: status == Status::UserRequestedStop,
         },
+        error,
     })
 }
 
@@ -201,8 +236,10 @@ pub fn solve(
     let mut objectives = Vec::new();
     let mut seconds = 0.0;
     let mut best_index = 0;
+    let mut interrupted = false;
     for (k, guess) in guesses.iter().enumerate() {
         let sol = solve_from(problem, guess, &options.settings, &mut |r| progress(k, r))?;
+        let stopped = sol.status == Status::UserRequestedStop;
         seconds += sol.solve_seconds;
         objectives.push(if sol.status.is_success() {
             sol.objective
@@ -221,10 +258,8 @@ pub fn solve(
             best = Some(sol);
             best_index = k;
         }
-        if best
-            .as_ref()
-            .is_some_and(|b| b.status == Status::UserRequestedStop)
-        {
+        if stopped {
+            interrupted = true;
             break;
         }
     }
@@ -241,6 +276,7 @@ pub fn solve(
         reached_best,
         best: best_index,
         objectives,
+        interrupted,
     };
     Ok(best)
 }

@@ -77,6 +77,7 @@ pub struct Transcription {
     scaling: ScalingFactors,
     use_scaling: bool,
     cache: Option<(Vec<f64>, Iterate)>,
+    last_good: Option<Vec<f64>>,
 }
 
 impl Transcription {
@@ -170,6 +171,7 @@ impl Transcription {
             start: Vec::new(),
             use_scaling: true,
             cache: None,
+            last_good: None,
         };
         let mut x0 = vec![0.0; t.layout.len()];
         start.to_x(&t.layout, &mut x0);
@@ -223,6 +225,12 @@ impl Transcription {
             system: &self.problem.system,
             dynamics: &self.dynamics,
         }
+    }
+
+    /// The last point at which the callbacks evaluated the trajectory with finite numbers
+    /// (what a solve stopped by an evaluation error has reached).
+    pub fn last_good_point(&self) -> Option<&[f64]> {
+        self.last_good.as_deref()
     }
 
     /// The trajectory at x.
@@ -467,6 +475,11 @@ impl Transcription {
         };
         if fresh {
             let it = self.iterate(x);
+            if it.nodes.iter().all(|n| n.q.iter().all(|v| v.is_finite()))
+                && x.iter().all(|v| v.is_finite())
+            {
+                self.last_good = Some(x.to_vec());
+            }
             self.cache = Some((x.to_vec(), it));
         }
         &self.cache.as_ref().expect("filled above").1

@@ -121,6 +121,10 @@ pub struct SolutionFile {
     pub starts: Starts,
     /// Ipopt's iteration history of the best start.
     pub history: Vec<HistoryRow>,
+    /// The evaluation error that stopped the solve, if any (then `status` is
+    /// `Invalid_Number_Detected` and the trajectory the last point evaluated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 impl SolutionFile {
@@ -203,6 +207,7 @@ impl SolutionFile {
                     .collect(),
             },
             history: solution.history.iter().map(history_row).collect(),
+            error: solution.error.clone(),
         }
     }
 
