@@ -112,6 +112,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
                 restoration: false,
             })
             .collect(),
+        error: None,
     }
 }
 
