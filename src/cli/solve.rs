@@ -119,6 +119,7 @@ fn write_guess(
         objective,
         iterations: 0,
         solve_seconds: 0.0,
+        callback_times: Default::default(),
         trajectory: guess.clone(),
         history: Vec::new(),
         starts: StartSummary {

@@ -28,5 +28,5 @@ pub use derivative_check::{
 pub use error::Error;
 pub use problem::{Problem, Scaling};
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};
-pub use solver::{IterationRecord, Solution, Solver};
+pub use solver::{CallbackTime, CallbackTimes, IterationRecord, Solution, Solver};
 pub use status::Status;

@@ -69,6 +69,73 @@ pub struct IterationRecord {
     pub restoration: bool,
 }
 
+/// How often one callback ran and the wall time spent in the user's code.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CallbackTime {
+    /// Number of calls (value evaluations only; structure queries are not counted).
+    pub count: usize,
+    /// Total wall time inside the [`Problem`] method, measured with [`Instant`].
+    pub total: Duration,
+}
+
+impl CallbackTime {
+    fn record(&mut self, elapsed: Duration) {
+        self.count += 1;
+        self.total += elapsed;
+    }
+
+    /// Mean time per call (zero when never called).
+    pub fn mean(&self) -> Duration {
+        if self.count == 0 {
+            Duration::ZERO
+        } else {
+            Duration::from_secs_f64(self.total.as_secs_f64() / self.count as f64)
+        }
+    }
+}
+
+/// Time spent in the user's callbacks during one solve, measured in-process around the
+/// [`Problem`] methods (the rest of [`Solution::wall_time`] is Ipopt itself).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CallbackTimes {
+    /// [`Problem::objective`].
+    pub f: CallbackTime,
+    /// [`Problem::objective_gradient`].
+    pub grad_f: CallbackTime,
+    /// [`Problem::constraints`].
+    pub g: CallbackTime,
+    /// [`Problem::jacobian_values`].
+    pub jac_g: CallbackTime,
+    /// [`Problem::hessian_values`].
+    pub h: CallbackTime,
+}
+
+impl CallbackTimes {
+    /// Total time in all five callbacks.
+    pub fn total(&self) -> Duration {
+        self.f.total + self.grad_f.total + self.g.total + self.jac_g.total + self.h.total
+    }
+
+    /// Adds the counts and times of `other` (e.g. of another start).
+    pub fn accumulate(&mut self, other: &CallbackTimes) {
+        for (a, b) in [
+            (&mut self.f, &other.f),
+            (&mut self.grad_f, &other.grad_f),
+            (&mut self.g, &other.g),
+            (&mut self.jac_g, &other.jac_g),
+            (&mut self.h, &other.h),
+        ] {
+            a.count += b.count;
+            a.total += b.total;
+        }
+    }
+
+    /// Total number of calls of the five callbacks.
+    pub fn calls(&self) -> usize {
+        self.f.count + self.grad_f.count + self.g.count + self.jac_g.count + self.h.count
+    }
+}
+
 /// The result of a solve that ran to the end (whatever its [`Status`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
@@ -93,6 +160,8 @@ pub struct Solution {
     pub wall_time: Duration,
     /// Every intermediate-callback record, in order.
     pub history: Vec<IterationRecord>,
+    /// Time spent in the user's callbacks (part of `wall_time`).
+    pub callback_times: CallbackTimes,
 }
 
 /// Solves [`Problem`]s with Ipopt using fixed [`Settings`].
@@ -225,6 +294,7 @@ impl Solver {
             iterations: history.last().map_or(0, |r| r.iteration),
             wall_time,
             history,
+            callback_times: state.times,
         })
     }
 }
@@ -375,6 +445,8 @@ struct SolveState<'a, P: ?Sized> {
     hess_cols: Vec<ffi::Index>,
     has_hessian: bool,
     history: Vec<IterationRecord>,
+    /// Time spent in the user's callbacks.
+    times: CallbackTimes,
     /// The first panic or non-finite value; once set, no user code runs again.
     failure: Option<Error>,
 }
@@ -401,6 +473,7 @@ impl<'a, P: Problem + ?Sized> SolveState<'a, P> {
             hess_cols: hess.iter().map(|&(_, c)| c as ffi::Index).collect(),
             has_hessian: layout.hess.is_some(),
             history: Vec::new(),
+            times: CallbackTimes::default(),
             failure: None,
         }
     }
@@ -512,7 +585,10 @@ unsafe extern "C" fn eval_f<P: Problem + ?Sized>(
     boundary(|| {
         // SAFETY: user_data is our SolveState; x has n entries.
         let (state, x) = unsafe { (state::<P>(user_data), slice_in(x, n as usize)) };
-        match state.guarded("objective", |p| p.objective(x, new_x != 0)) {
+        let t0 = Instant::now();
+        let result = state.guarded("objective", |p| p.objective(x, new_x != 0));
+        state.times.f.record(t0.elapsed());
+        match result {
             Some(Some(f)) if state.all_finite("objective", &[f]) => {
                 // SAFETY: obj_value points to one writable Number.
                 unsafe { *obj_value = f };
@@ -540,9 +616,11 @@ unsafe extern "C" fn eval_grad_f<P: Problem + ?Sized>(
                 slice_out(grad_f, n as usize),
             )
         };
+        let t0 = Instant::now();
         let ok = state.guarded("objective_gradient", |p| {
             p.objective_gradient(x, new_x != 0, grad)
         });
+        state.times.grad_f.record(t0.elapsed());
         to_bool(ok == Some(true) && state.all_finite("objective_gradient", grad))
     })
 }
@@ -565,7 +643,9 @@ unsafe extern "C" fn eval_g<P: Problem + ?Sized>(
                 slice_out(g, m as usize),
             )
         };
+        let t0 = Instant::now();
         let ok = state.guarded("constraints", |p| p.constraints(x, new_x != 0, g));
+        state.times.g.record(t0.elapsed());
         to_bool(ok == Some(true) && state.all_finite("constraints", g))
     })
 }
@@ -603,9 +683,11 @@ unsafe extern "C" fn eval_jac_g<P: Problem + ?Sized>(
         let (x, values) = unsafe { (slice_in(x, n as usize), slice_out(values, nele)) };
         let (user, padding) = values.split_at_mut(state.jac_user);
         padding.fill(0.0);
+        let t0 = Instant::now();
         let ok = state.guarded("jacobian_values", |p| {
             p.jacobian_values(x, new_x != 0, user)
         });
+        state.times.jac_g.record(t0.elapsed());
         to_bool(ok == Some(true) && state.all_finite("jacobian_values", user))
     })
 }
@@ -651,9 +733,11 @@ unsafe extern "C" fn eval_h<P: Problem + ?Sized>(
                 slice_out(values, nele),
             )
         };
+        let t0 = Instant::now();
         let ok = state.guarded("hessian_values", |p| {
             p.hessian_values(x, new_x != 0, obj_factor, lambda, values)
         });
+        state.times.h.record(t0.elapsed());
         to_bool(ok == Some(true) && state.all_finite("hessian_values", values))
     })
 }

@@ -4,7 +4,7 @@ use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
 use super::iterate::Iterate;
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::transcription::Transcription;
-use crate::ipopt::{self, IterationRecord, Settings, Solver, Status};
+use crate::ipopt::{self, CallbackTimes, IterationRecord, Settings, Solver, Status};
 use thiserror::Error;
 
 /// Why a solve could not produce an iterate.
@@ -64,6 +64,8 @@ pub struct OcpSolution {
     pub iterations: usize,
     /// Wall time of the solve(s) [s].
     pub solve_seconds: f64,
+    /// Time spent in the NLP callbacks (part of `solve_seconds`), summed over the starts.
+    pub callback_times: CallbackTimes,
     /// The trajectory.
     pub trajectory: Iterate,
     /// Ipopt's per-iteration history of the best start.
@@ -106,6 +108,7 @@ pub fn solve_from(
         objective,
         iterations: sol.iterations,
         solve_seconds: sol.wall_time.as_secs_f64(),
+        callback_times: sol.callback_times,
         trajectory,
         history: sol.history,
         starts: StartSummary {
@@ -200,10 +203,12 @@ pub fn solve(
     let mut best: Option<OcpSolution> = None;
     let mut objectives = Vec::new();
     let mut seconds = 0.0;
+    let mut times = CallbackTimes::default();
     let mut best_index = 0;
     for (k, guess) in guesses.iter().enumerate() {
         let sol = solve_from(problem, guess, &options.settings, &mut |r| progress(k, r))?;
         seconds += sol.solve_seconds;
+        times.accumulate(&sol.callback_times);
         objectives.push(if sol.status.is_success() {
             sol.objective
         } else {
@@ -235,6 +240,7 @@ pub fn solve(
         .filter(|o| (*o - best.objective).abs() <= 1e-6 * best.objective.abs().max(1e-300))
         .count();
     best.solve_seconds = seconds;
+    best.callback_times = times;
     best.starts = StartSummary {
         tried: objectives.len(),
         converged,
