@@ -24,8 +24,8 @@ fn solves(c: &mut Criterion) {
             let guess = default_guess(&problem);
             group.bench_function(format!("{name}/N={n}"), |b| {
                 b.iter(|| {
-                    let sol = solve_from(&problem, &guess, &settings, &mut |_| true)
-                        .expect("solves");
+                    let sol =
+                        solve_from(&problem, &guess, &settings, &mut |_| true).expect("solves");
                     black_box(sol.objective)
                 })
             });

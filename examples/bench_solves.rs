@@ -5,10 +5,10 @@
 //!
 //! Run: `cargo run --release --example bench_solves -- [--n 50 100 ...] [--criteria a,b]`
 //! (default N = 50 100 200 400 800, the four criteria of the paper).
+use dmocc::ipopt::Problem;
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::solve::{solve_from, SolveOptions};
-use dmocc::ipopt::Problem;
 use dmocc::ocp::{OptimalControlProblem, Transcription, PAPER_CRITERIA};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -15,6 +15,7 @@ pub mod kinematics;
 pub mod models;
 pub mod nodal;
 pub mod scalar;
+mod separable;
 pub mod shape;
 pub mod simulate;
 pub mod system;

@@ -5,6 +5,7 @@
 //! also needs third derivatives contracted with one direction. All come from forward-mode
 //! automatic differentiation of [`MultibodySystem::configuration`] with num-dual's
 //! hyper-dual numbers: exact to rounding.
+use super::separable::{self, Derivatives};
 use super::system::MultibodySystem;
 use nalgebra::{DMatrix, DVector};
 use num_dual::{HyperDual64, HyperHyperDual64};
@@ -21,8 +22,46 @@ pub struct NodalKinematics {
 }
 
 impl NodalKinematics {
-    /// Evaluates F, DF and D^2 F at u, with d(d+1)/2 hyper-dual evaluations of F.
+    /// Evaluates F, DF and D^2 F at u: in plain f64 through the joint factors' own
+    /// derivatives when the system has no spherical joint ([`super::separable`]), else
+    /// with d(d+1)/2 hyper-dual evaluations of F.
     pub fn new(system: &MultibodySystem, u: &[f64]) -> Self {
+        if !separable::applies(system) {
+            return Self::new_dual(system, u);
+        }
+        let (n, d) = (system.coordinates(), system.dofs());
+        let mut q = DVector::zeros(n);
+        let mut jacobian = DMatrix::zeros(n, d);
+        let mut hessian = DMatrix::zeros(n, d * d);
+        let mut work = Derivatives::new(system);
+        let mut alpha = vec![0u8; d];
+        work.eval(system, u, &alpha);
+        q.as_mut_slice().copy_from_slice(&work.q);
+        for j in 0..d {
+            alpha[j] = 1;
+            work.eval(system, u, &alpha);
+            jacobian.column_mut(j).copy_from_slice(&work.q);
+            for k in j..d {
+                alpha[k] += 1;
+                work.eval(system, u, &alpha);
+                alpha[k] -= 1;
+                hessian.column_mut(j * d + k).copy_from_slice(&work.q);
+                if k != j {
+                    hessian.column_mut(k * d + j).copy_from_slice(&work.q);
+                }
+            }
+            alpha[j] = 0;
+        }
+        NodalKinematics {
+            q,
+            jacobian,
+            hessian,
+        }
+    }
+
+    /// Evaluates F, DF and D^2 F at u, with d(d+1)/2 hyper-dual evaluations of F (the
+    /// general path, for every joint kind).
+    pub fn new_dual(system: &MultibodySystem, u: &[f64]) -> Self {
         let (n, d) = (system.coordinates(), system.dofs());
         let mut q = DVector::zeros(n);
         let mut jacobian = DMatrix::zeros(n, d);
@@ -85,9 +124,61 @@ impl NodalKinematics {
 }
 
 /// D^3 F(u)[mu] contracted with y (d x d): entry (j, k) =
+/// y . sum_i mu_i d^3 F / du_i du_j du_k: from the d(d+1)(d+2)/6 distinct third
+/// derivatives in plain f64 when the system has no spherical joint
+/// ([`super::separable`]), else [`third_derivative_contracted_dual`].
+pub fn third_derivative_contracted(
+    system: &MultibodySystem,
+    u: &[f64],
+    mu: &DVector<f64>,
+    y: &DVector<f64>,
+) -> DMatrix<f64> {
+    if !separable::applies(system) {
+        return third_derivative_contracted_dual(system, u, mu, y);
+    }
+    let d = system.dofs();
+    let mut out = DMatrix::zeros(d, d);
+    let mut work = Derivatives::new(system);
+    let mut alpha = vec![0u8; d];
+    for i in 0..d {
+        for j in i..d {
+            for k in j..d {
+                alpha[i] += 1;
+                alpha[j] += 1;
+                alpha[k] += 1;
+                work.eval(system, u, &alpha);
+                alpha.fill(0);
+                let t: f64 = work.q.iter().zip(y.iter()).map(|(a, b)| a * b).sum();
+                // t = y . d^3F/du_i du_j du_k, symmetric in (i, j, k): entry (b, c) gets
+                // mu_a t for every ordering (a, b, c) of the distinct permutations.
+                let mut perms = [
+                    (i, j, k),
+                    (i, k, j),
+                    (j, i, k),
+                    (j, k, i),
+                    (k, i, j),
+                    (k, j, i),
+                ];
+                perms.sort_unstable();
+                let mut last = None;
+                for p in perms {
+                    if Some(p) == last {
+                        continue;
+                    }
+                    last = Some(p);
+                    let (a, b, c) = p;
+                    out[(b, c)] += mu[a] * t;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// D^3 F(u)[mu] contracted with y (d x d): entry (j, k) =
 /// y . sum_i mu_i d^3 F / du_i du_j du_k, with d(d+1)/2 evaluations of F in
 /// hyper-hyper-dual numbers (eps1 along mu, eps2 along e_j, eps3 along e_k).
-pub fn third_derivative_contracted(
+pub fn third_derivative_contracted_dual(
     system: &MultibodySystem,
     u: &[f64],
     mu: &DVector<f64>,
