@@ -181,14 +181,16 @@ impl ReducedDynamics {
         y
     }
 
-    /// e_n and its derivatives with respect to u_{n+z} and tau_{n+z}.
-    ///
-    /// de/du_n = D^2F_n[y] + alpha_0 P_n^T M P_n (+ kappa_0 K + c_0 C),
-    /// de/du_{n+z} = alpha_z P_n^T M P_{n+z} (+ kappa_z K + c_z C), de/dtau_{n+z} = b_z I.
-    pub fn evaluate(&self, term: &ReducedTerm, at: &Neighbourhood) -> TermDerivatives {
-        let own = at.node(0);
+    /// e_n only (what [`ReducedDynamics::evaluate`] gives as `value`, without the
+    /// derivatives).
+    pub fn value(&self, term: &ReducedTerm, at: &Neighbourhood) -> DVector<f64> {
         let y = self.bracket(term, at);
-        let mut value = own.jacobian.tr_mul(&y);
+        self.value_with(term, at, &y)
+    }
+
+    /// e_n from the bracket y.
+    fn value_with(&self, term: &ReducedTerm, at: &Neighbourhood, y: &DVector<f64>) -> DVector<f64> {
+        let mut value = at.node(0).jacobian.tr_mul(y);
         for &(z, kappa) in &term.spring {
             value += DVector::from_column_slice(at.u(z)).component_mul(&self.stiffness) * kappa;
         }
@@ -199,7 +201,21 @@ impl ReducedDynamics {
         for &(z, b) in &term.torque {
             value += DVector::from_column_slice(at.tau(z)) * b;
         }
-        let mp = DMatrix::from_diagonal(&self.mass) * &own.jacobian;
+        value
+    }
+
+    /// e_n and its derivatives with respect to u_{n+z} and tau_{n+z}.
+    ///
+    /// de/du_n = D^2F_n[y] + alpha_0 P_n^T M P_n (+ kappa_0 K + c_0 C),
+    /// de/du_{n+z} = alpha_z P_n^T M P_{n+z} (+ kappa_z K + c_z C), de/dtau_{n+z} = b_z I.
+    pub fn evaluate(&self, term: &ReducedTerm, at: &Neighbourhood) -> TermDerivatives {
+        let own = at.node(0);
+        let y = self.bracket(term, at);
+        let value = self.value_with(term, at, &y);
+        let mut mp = own.jacobian.clone();
+        for (mut row, &m) in mp.row_iter_mut().zip(self.mass.iter()) {
+            row *= m;
+        }
         let mut du = Vec::new();
         for z in term.node_offsets() {
             let mut block = if z == 0 {
@@ -250,7 +266,10 @@ impl ReducedDynamics {
         let s = &own.jacobian * mu;
         let ms = s.component_mul(&self.mass);
         let ds = own.hessian_times(mu);
-        let mds = DMatrix::from_diagonal(&self.mass) * &ds;
+        let mut mds = ds;
+        for (mut row, &m) in mds.row_iter_mut().zip(self.mass.iter()) {
+            row *= m;
+        }
         let mut blocks = Vec::new();
         let mut centre = third_derivative_contracted(system, at.u(0), mu, &y);
         for &(z, alpha) in &term.mass {

@@ -16,7 +16,7 @@ use super::criteria::Context;
 use super::iterate::{momentum_term, Iterate};
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::variables::{
-    add_u_block, DenseGradient, HessianPattern, HessianSink, HessianValues, Layout, Var,
+    add_u_block, DenseGradient, HessianPattern, HessianSequence, HessianSink, Layout, Var,
 };
 use crate::ipopt::{Problem, Scaling};
 use crate::mechanics::{BodyPoint, ReducedDynamics, ReducedTerm};
@@ -73,6 +73,7 @@ pub struct Transcription {
     jacobian_structure: Vec<(usize, usize)>,
     hessian_structure: Vec<(usize, usize)>,
     hessian_index: HashMap<(usize, usize), usize>,
+    hessian_sequence: Vec<((usize, usize), usize)>,
     start: Vec<f64>,
     scaling: ScalingFactors,
     use_scaling: bool,
@@ -167,6 +168,7 @@ impl Transcription {
             jacobian_structure: Vec::new(),
             hessian_structure: Vec::new(),
             hessian_index: HashMap::new(),
+            hessian_sequence: Vec::new(),
             start: Vec::new(),
             use_scaling: true,
             cache: None,
@@ -187,6 +189,7 @@ impl Transcription {
         t.add_hessian(start, 1.0, &vec![1.0; t.constraint_count], &mut pattern);
         t.hessian_structure = pattern.entries;
         t.hessian_index = pattern.index;
+        t.hessian_sequence = pattern.sequence;
         t.scaling = t.automatic_scaling(start);
         Ok(t)
     }
@@ -296,11 +299,11 @@ impl Transcription {
     pub fn constraint_residuals(&self, it: &Iterate) -> Vec<f64> {
         let mut g = vec![0.0; self.constraint_count];
         for rows in &self.dynamics_rows {
-            let e = self
+            let value = self
                 .dynamics
-                .evaluate(&rows.term, &it.around(rows.node, &rows.term));
-            for i in 0..e.value.len() {
-                g[rows.first_row + i] = e.value[i] - rows.rhs[i];
+                .value(&rows.term, &it.around(rows.node, &rows.term));
+            for i in 0..value.len() {
+                g[rows.first_row + i] = value[i] - rows.rhs[i];
             }
         }
         match &self.final_rows {
@@ -638,11 +641,12 @@ impl Problem for Transcription {
         self.cached(x);
         let it = &self.cache.as_ref().expect("cached").1;
         values.fill(0.0);
-        let mut sink = HessianValues {
+        let mut sink = HessianSequence {
             layout: &self.layout,
+            sequence: &self.hessian_sequence,
             index: &self.hessian_index,
             values,
-            scale: 1.0,
+            next: 0,
         };
         self.add_hessian(it, obj_factor, lambda, &mut sink);
         true

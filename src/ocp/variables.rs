@@ -100,6 +100,8 @@ pub struct HessianPattern<'a> {
     pub entries: Vec<(usize, usize)>,
     /// Index of each entry.
     pub index: HashMap<(usize, usize), usize>,
+    /// The emitted sequence: (key, entry index) of every `add` of a pair of variables.
+    pub sequence: Vec<((usize, usize), usize)>,
 }
 
 impl<'a> HessianPattern<'a> {
@@ -109,6 +111,7 @@ impl<'a> HessianPattern<'a> {
             layout,
             entries: Vec::new(),
             index: HashMap::new(),
+            sequence: Vec::new(),
         }
     }
 }
@@ -117,10 +120,43 @@ impl HessianSink for HessianPattern<'_> {
     fn add(&mut self, a: Var, b: Var, _value: f64) {
         if let (Some(i), Some(j)) = (self.layout.index(a), self.layout.index(b)) {
             let key = (i.max(j), i.min(j));
-            if !self.index.contains_key(&key) {
-                self.index.insert(key, self.entries.len());
+            let next = self.entries.len();
+            let k = *self.index.entry(key).or_insert(next);
+            if k == next {
                 self.entries.push(key);
             }
+            self.sequence.push((key, k));
+        }
+    }
+}
+
+/// Accumulates Hessian values into a fixed pattern, expecting the entries in the order
+/// that [`HessianPattern`] recorded (`sequence`): each `add` then costs one comparison
+/// instead of a hash lookup. An entry out of that order falls back to the index.
+pub struct HessianSequence<'a> {
+    /// The layout.
+    pub layout: &'a Layout,
+    /// The recorded sequence of (key, entry index).
+    pub sequence: &'a [((usize, usize), usize)],
+    /// The pattern's index (the fallback).
+    pub index: &'a HashMap<(usize, usize), usize>,
+    /// Values, one per pattern entry.
+    pub values: &'a mut [f64],
+    /// Position in `sequence`.
+    pub next: usize,
+}
+
+impl HessianSink for HessianSequence<'_> {
+    #[inline]
+    fn add(&mut self, a: Var, b: Var, value: f64) {
+        if let (Some(i), Some(j)) = (self.layout.index(a), self.layout.index(b)) {
+            let key = (i.max(j), i.min(j));
+            let k = match self.sequence.get(self.next) {
+                Some(&(expected, k)) if expected == key => k,
+                _ => self.index[&key],
+            };
+            self.next += 1;
+            self.values[k] += value;
         }
     }
 }
