@@ -3,6 +3,8 @@
 use super::problem::OptimalControlProblem;
 use super::variables::{Layout, Var};
 use crate::mechanics::{Neighbourhood, NodalKinematics, ReducedDynamics, ReducedTerm};
+use std::any::Any;
+use std::sync::{Arc, OnceLock};
 
 /// The discrete trajectory at an NLP point.
 #[derive(Clone, Debug)]
@@ -15,6 +17,10 @@ pub struct Iterate {
     pub tau: Vec<Vec<f64>>,
     /// q_n = F(u_n), DF(u_n), D^2F(u_n) for n = 0..N.
     pub nodes: Vec<NodalKinematics>,
+    /// Per-iterate data that a criterion term computes once and reuses in its value,
+    /// gradient and Hessian at this point (filled on first use; see
+    /// [`Iterate::criterion_cache`]). Change `u` or `tau` only through [`Iterate::new`].
+    pub term_cache: OnceLock<Arc<dyn Any + Send + Sync>>,
 }
 
 impl Iterate {
@@ -52,7 +58,21 @@ impl Iterate {
             u,
             tau,
             nodes,
+            term_cache: OnceLock::new(),
         }
+    }
+
+    /// The data of type `T` cached on this iterate, computed by `make` on first use; None
+    /// when the cache already holds data of another type (another criterion term's).
+    pub fn criterion_cache<T: Any + Send + Sync>(
+        &self,
+        make: impl FnOnce() -> T,
+    ) -> Option<Arc<T>> {
+        let any = self
+            .term_cache
+            .get_or_init(|| Arc::new(make()) as Arc<dyn Any + Send + Sync>)
+            .clone();
+        any.downcast::<T>().ok()
     }
 
     /// Writes the trajectory into x through the layout.

@@ -30,6 +30,14 @@ struct Local {
     own: usize,
 }
 
+/// diag(m) x, as a row scaling (M is diagonal).
+fn scale_rows(m: &DVector<f64>, mut x: DMatrix<f64>) -> DMatrix<f64> {
+    for (mut row, &mi) in x.row_iter_mut().zip(m.iter()) {
+        row *= mi;
+    }
+    x
+}
+
 fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
     let term = momentum_term(n, it.dt);
     let at = it.around(n, &term);
@@ -57,9 +65,7 @@ fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
     }
     let node: &NodalKinematics = &it.nodes[n];
     let m = &ctx.dynamics.mass;
-    let mr = node
-        .jacobian
-        .tr_mul(&(DMatrix::from_diagonal(m) * &node.jacobian));
+    let mr = node.jacobian.tr_mul(&scale_rows(m, node.jacobian.clone()));
     let mr_inv = mr
         .clone()
         .cholesky()
@@ -68,8 +74,8 @@ fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
     let w = &mr_inv * &e.value;
     let s = &node.jacobian * &w;
     let ds = node.hessian_times(&w);
-    let dmr_w = node.hessian_contracted(&s.component_mul(m))
-        + node.jacobian.tr_mul(&(DMatrix::from_diagonal(m) * ds));
+    let dmr_w =
+        node.hessian_contracted(&s.component_mul(m)) + node.jacobian.tr_mul(&scale_rows(m, ds));
     Local {
         vars,
         pi: e.value,
@@ -81,23 +87,32 @@ fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
     }
 }
 
+/// The nodes' [`Local`] data of an iterate: cached on the iterate (computed once per x
+/// for the value, gradient and Hessian), or computed afresh when the cache belongs to
+/// another term.
+struct Locals(Vec<Local>);
+
+fn locals(ctx: &Context, it: &Iterate) -> std::sync::Arc<Locals> {
+    let make = || Locals((0..=it.intervals()).map(|n| local(ctx, it, n)).collect());
+    it.criterion_cache(make)
+        .unwrap_or_else(|| std::sync::Arc::new(make()))
+}
+
 impl CostTerm for MinKineticEnergy {
     fn name(&self) -> String {
         "min_kinetic_energy".into()
     }
 
     fn value(&self, ctx: &Context, it: &Iterate) -> f64 {
-        (0..=it.intervals())
-            .map(|n| {
-                let l = local(ctx, it, n);
-                0.5 * it.dt * l.pi.dot(&l.w)
-            })
+        locals(ctx, it)
+            .0
+            .iter()
+            .map(|l| 0.5 * it.dt * l.pi.dot(&l.w))
             .sum()
     }
 
     fn gradient(&self, ctx: &Context, it: &Iterate, sink: &mut dyn GradientSink) {
-        for n in 0..=it.intervals() {
-            let l = local(ctx, it, n);
+        for l in &locals(ctx, it).0 {
             let mut g = l.dpi.tr_mul(&l.w);
             let d = l.w.len();
             let corr = l.dmr_w.tr_mul(&l.w);
@@ -111,8 +126,7 @@ impl CostTerm for MinKineticEnergy {
     }
 
     fn hessian(&self, ctx: &Context, it: &Iterate, sink: &mut dyn HessianSink) {
-        for n in 0..=it.intervals() {
-            let l = local(ctx, it, n);
+        for (n, l) in locals(ctx, it).0.iter().enumerate() {
             let d = l.w.len();
             let mut v = l.dpi.clone();
             for a in 0..d {
@@ -141,7 +155,7 @@ impl CostTerm for MinKineticEnergy {
             let ds = node.hessian_times(&l.w);
             let third =
                 third_derivative_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
-            let curv = third + ds.tr_mul(&(DMatrix::from_diagonal(m) * &ds));
+            let curv = third + ds.tr_mul(&scale_rows(m, ds.clone()));
             let mut sub = h.view_mut((l.own, l.own), (d, d));
             sub -= &curv;
             for a in 0..l.vars.len() {
