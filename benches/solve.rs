@@ -1,6 +1,6 @@
 //! Whole solves of the index finger (one start, the default guess) for each criterion at
-//! N = 50, 100 and 200 (criterion's repeated sampling, 10 samples). The larger N = 400 and
-//! 800, the iteration counts, the callback share and the fitted exponent of the time per
+//! N = 50 and 100 (criterion's repeated sampling, 10 samples). The larger
+//! N = 200, 400 and 800, the iteration counts, the callback share and the fitted exponent of the time per
 //! iteration come from `cargo run --release --example bench_solves`.
 //! Run: `cargo bench --bench solve`.
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -18,7 +18,7 @@ fn solves(c: &mut Criterion) {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(100))
         .measurement_time(Duration::from_secs(3));
-    for n in [50usize, 100, 200] {
+    for n in [50usize, 100] {
         for name in PAPER_CRITERIA {
             let problem = index_finger_problem(name, n).expect("known criterion");
             let guess = default_guess(&problem);
