@@ -1,7 +1,8 @@
 //! Per-evaluation cost of the constraint Jacobian and the Hessian of the Lagrangian of the
 //! index-finger NLP at N = 50 and N = 800, for each criterion, at the default guess.
 //! Throughput is in nodes (N + 1 per evaluation): criterion's `elem/s` inverted is the
-//! time per node. Run: `cargo bench --bench evaluation`.
+//! time per node. Each Jacobian and Hessian call is at a new x, so it includes the
+//! iterate's nodal kinematics, which `iterate/N=..` measures alone. Run: `cargo bench --bench evaluation`.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dmocc::ipopt::Problem;
 use dmocc::ocp::index_finger::index_finger_problem;
@@ -33,6 +34,10 @@ fn evaluation(c: &mut Criterion) {
             let mut hess = vec![0.0; nlp.hessian_structure().len()];
             group.throughput(Throughput::Elements(n as u64 + 1));
             if name == PAPER_CRITERIA[0] {
+                // The per-x part that every callback shares: q_n, DF, D^2F at every node.
+                group.bench_function(format!("iterate/N={n}"), |b| {
+                    b.iter(|| black_box(nlp.iterate(&points[0])))
+                });
                 let mut k = 0;
                 group.bench_function(format!("jacobian/N={n}"), |b| {
                     b.iter(|| {
