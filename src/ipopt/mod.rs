@@ -30,5 +30,5 @@ pub use error::Error;
 pub use problem::{Problem, Scaling};
 pub use scaled::Scaled;
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};
-pub use solver::{IterationRecord, Solution, Solver};
+pub use solver::{CallbackTime, CallbackTimes, IterationRecord, Solution, Solver};
 pub use status::Status;

@@ -285,6 +285,7 @@ impl RedundantTranscription {
             u,
             tau,
             nodes,
+            term_cache: Default::default(),
         }
     }
 

@@ -4,7 +4,7 @@ use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
 use super::iterate::Iterate;
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::transcription::Transcription;
-use crate::ipopt::{self, IterationRecord, Settings, Solver, Status};
+use crate::ipopt::{self, CallbackTimes, IterationRecord, Settings, Solver, Status};
 use thiserror::Error;
 
 /// Why a solve could not produce an iterate.
@@ -64,6 +64,8 @@ pub struct OcpSolution {
     pub iterations: usize,
     /// Wall time of the solve(s) [s].
     pub solve_seconds: f64,
+    /// Time spent in the NLP callbacks (part of `solve_seconds`), summed over the starts.
+    pub callback_times: CallbackTimes,
     /// The trajectory.
     pub trajectory: Iterate,
     /// Ipopt's per-iteration history of the best start.
@@ -102,7 +104,7 @@ pub fn solve_from(
 ) -> Result<OcpSolution, SolveError> {
     let mut nlp = Transcription::new(problem.clone(), start)?;
     let solver = Solver::new(settings.clone());
-    let (status, x, iterations, seconds, history, error) = match solver
+    let (status, x, iterations, seconds, history, callback_times, error) = match solver
         .solve_with_callback(&mut nlp, |r| progress(r))
     {
         Ok(sol) => (
@@ -111,6 +113,7 @@ pub fn solve_from(
             sol.iterations,
             sol.wall_time.as_secs_f64(),
             sol.history,
+            sol.callback_times,
             None,
         ),
         Err(e @ (ipopt::Error::CallbackPanicked { .. } | ipopt::Error::NonFiniteValue { .. })) => {
@@ -125,6 +128,7 @@ pub fn solve_from(
                 0,
                 0.0,
                 Vec::new(),
+                CallbackTimes::default(),
                 Some(e.to_string()),
             )
         }
@@ -139,6 +143,7 @@ pub fn solve_from(
         objective,
         iterations,
         solve_seconds: seconds,
+        callback_times,
         trajectory,
         history,
         starts: StartSummary {
@@ -235,12 +240,14 @@ pub fn solve(
     let mut best: Option<OcpSolution> = None;
     let mut objectives = Vec::new();
     let mut seconds = 0.0;
+    let mut times = CallbackTimes::default();
     let mut best_index = 0;
     let mut interrupted = false;
     for (k, guess) in guesses.iter().enumerate() {
         let sol = solve_from(problem, guess, &options.settings, &mut |r| progress(k, r))?;
         let stopped = sol.status == Status::UserRequestedStop;
         seconds += sol.solve_seconds;
+        times.accumulate(&sol.callback_times);
         objectives.push(if sol.status.is_success() {
             sol.objective
         } else {
@@ -270,6 +277,7 @@ pub fn solve(
         .filter(|o| (*o - best.objective).abs() <= 1e-6 * best.objective.abs().max(1e-300))
         .count();
     best.solve_seconds = seconds;
+    best.callback_times = times;
     best.starts = StartSummary {
         tried: objectives.len(),
         converged,
