@@ -146,11 +146,14 @@ fn write_comparison_writes_every_file() {
         "animation_min_effort.svg",
         "animation_min_jerk.svg",
         "report.html",
+        "tip_paths.png",
+        "convergence.png",
     ] {
         assert!(names.contains(&n.to_string()), "{n} in {names:?}");
         assert!(std::fs::metadata(dir.join(n)).unwrap().len() > 1000, "{n}");
     }
-    assert_eq!(paths.len(), 6 + 4 + 1);
+    // Six figures as SVG and PNG, four animations (SVG only), the report.
+    assert_eq!(paths.len(), 6 + 6 + 4 + 1);
     // No temporary files are left behind.
     let leftovers = std::fs::read_dir(&dir)
         .unwrap()
@@ -164,6 +167,6 @@ fn write_comparison_writes_every_file() {
         .count();
     assert_eq!(leftovers, 0);
     let figs = dmocc::report::write_figures(&dir.join("plots"), &four()).unwrap();
-    assert_eq!(figs.len(), 10);
+    assert_eq!(figs.len(), 6 + 6 + 4);
     std::fs::remove_dir_all(&dir).unwrap();
 }
