@@ -5,9 +5,10 @@ use super::schema::*;
 use crate::ipopt::OptionValue;
 use crate::mechanics::{
     BodyPoint, Joint, JointKind, JointSprings, MassProperties, Matter, MultibodySystem, RigidBody,
-    Shape,
+    Shape, SystemError,
 };
 use crate::ocp::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
+use crate::ocp::initial_guess::inverse_kinematics;
 use crate::ocp::solve::SolveOptions;
 use crate::ocp::{InitialConfiguration, OptimalControlProblem, Target};
 use nalgebra::{Matrix3, Vector3};
@@ -38,11 +39,19 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    /// An error at `field`: what is wrong, and the fix.
+    fn err(
+        &self,
+        field: impl Into<String>,
+        message: impl std::fmt::Display,
+        fix: impl std::fmt::Display,
+    ) -> ScenarioError {
         ScenarioError::Invalid {
             file: self.file.to_string(),
             field: field.into(),
-            message: message.into(),
+            message: format!("{message} (fix: {fix})"),
+            line: 0,
+            column: 0,
         }
     }
 
@@ -50,7 +59,11 @@ impl Ctx<'_> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(self.err(field, format!("must be a positive finite number, got {v}")))
+            Err(self.err(
+                field,
+                format!("must be a positive finite number, got {v}"),
+                "give a number > 0 (not nan or inf)",
+            ))
         }
     }
 
@@ -62,7 +75,11 @@ impl Ctx<'_> {
         if v.iter().all(|x| x.is_finite()) {
             Ok(v)
         } else {
-            Err(self.err(field, format!("must hold finite numbers, got {v:?}")))
+            Err(self.err(
+                field,
+                format!("must hold finite numbers, got {v:?}"),
+                "replace nan and inf by finite numbers",
+            ))
         }
     }
 }
@@ -81,7 +98,8 @@ fn per_dof<T: Clone>(
         Some(PerDof::Many(v)) if v.len() == dofs => Ok(v.clone()),
         Some(PerDof::Many(v)) => Err(ctx.err(
             field,
-            format!("has {} entries, the joint has {dofs} degrees of freedom: give one per degree of freedom", v.len()),
+            format!("has {} entries, the joint has {dofs} degrees of freedom", v.len()),
+            format!("give {dofs} entries, one per degree of freedom"),
         )),
     }
 }
@@ -96,11 +114,16 @@ fn body_from_spec(
         (Some(rho), None) => Matter::Density(ctx.positive(f("density"), rho)?),
         (None, Some(m)) => Matter::Mass(ctx.positive(f("mass"), m)?),
         (Some(_), Some(_)) => {
-            return Err(ctx.err(f("density"), "give either `density` or `mass`, not both"))
+            return Err(ctx.err(
+                f("mass"),
+                "the body has both `density` and `mass`",
+                "give either `density` or `mass`, not both",
+            ))
         }
         (None, None) => {
             return Err(ctx.err(
                 f("density"),
+                "the body has neither `density` nor `mass`",
                 "give the body's `density` [kg/m^3] or `mass` [kg]",
             ))
         }
@@ -135,16 +158,22 @@ fn body_from_spec(
         } => {
             let Matter::Mass(m) = matter else {
                 return Err(ctx.err(
-                    f("mass"),
-                    "a `given` shape needs the body's `mass`, not a density",
+                    f("density"),
+                    "a `given` shape has no volume, so a density cannot make its mass",
+                    "give the body's `mass` [kg] instead of `density`",
                 ));
             };
             let c = Vector3::from(ctx.finite(f("shape.centre_of_mass"), *centre_of_mass)?);
+            for (r, row) in inertia.iter().enumerate() {
+                ctx.finite(f(&format!("shape.inertia[{r}]")), *row)?;
+            }
             let j = Matrix3::from_fn(|r, s| inertia[r][s]);
+            let fix = "give a symmetric positive definite tensor about the centre of mass [kg m^2]";
             let props = MassProperties::given(m, c, j)
-                .map_err(|e| ctx.err(f("shape.inertia"), e.to_string()))?;
+                .map_err(|e| ctx.err(f("shape.inertia"), e, fix))?;
             let body = RigidBody::from_mass_properties(&b.name, &props)
-                .map_err(|e| ctx.err(f("shape.inertia"), e.to_string()))?;
+                .map_err(|e| ctx.err(f("shape.inertia"), e, fix))?;
+            physical(ctx, &f("shape"), &body)?;
             let end = match distal_end {
                 Some(e) => Vector3::from(ctx.finite(f("shape.distal_end"), *e)?),
                 None => c,
@@ -153,21 +182,51 @@ fn body_from_spec(
         }
     };
     let body = RigidBody::from_shape(&b.name, shape.clone(), matter)
-        .map_err(|e| ctx.err(f("shape"), e.to_string()))?;
+        .map_err(|e| ctx.err(f("shape"), e, "give positive finite dimensions"))?;
+    physical(ctx, &f("shape"), &body)?;
     Ok((body, shape.distal_end()))
+}
+
+/// The derived mass and Euler tensor must be positive and finite too (huge or tiny
+/// dimensions can overflow or underflow them).
+fn physical(ctx: &Ctx, field: &str, body: &RigidBody) -> Result<(), ScenarioError> {
+    let ok = |x: f64| x.is_finite() && x > 0.0;
+    if ok(body.mass) && body.euler.iter().all(|&e| ok(e)) {
+        Ok(())
+    } else {
+        Err(ctx.err(
+            field,
+            format!(
+                "gives mass {:e} kg and Euler tensor ({:e}, {:e}, {:e}) kg m^2, which are not all positive and finite",
+                body.mass, body.euler[0], body.euler[1], body.euler[2]
+            ),
+            "give dimensions and density or mass of a real body (SI units: m, kg/m^3, kg)",
+        ))
+    }
 }
 
 /// Builds the scenario from its parsed file.
 pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError> {
     let ctx = Ctx { file };
     if spec.bodies.is_empty() {
-        return Err(ctx.err("bodies", "the scenario needs at least one [[bodies]] entry"));
+        return Err(ctx.err(
+            "bodies",
+            "the scenario has no bodies",
+            "add at least one [[bodies]] entry",
+        ));
     }
     let mut bodies = Vec::new();
     let mut ends = Vec::new();
     for (k, b) in spec.bodies.iter().enumerate() {
         if spec.bodies[..k].iter().any(|o| o.name == b.name) || b.name == "base" {
-            return Err(ctx.err(format!("bodies[{k}].name"), format!("`{}` is used twice or is the reserved name `base`: give every body its own name", b.name)));
+            return Err(ctx.err(
+                format!("bodies[{k}].name"),
+                format!(
+                    "`{}` is used twice or is the reserved name `base`",
+                    b.name
+                ),
+                "give every body its own name",
+            ));
         }
         let (body, end) = body_from_spec(&ctx, k, b)?;
         bodies.push(body);
@@ -183,7 +242,11 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             .map(Some)
             .ok_or_else(|| {
                 let known: Vec<&str> = spec.bodies.iter().map(|b| b.name.as_str()).collect();
-                ctx.err(field, format!("names the body `{name}`, which does not exist; bodies are {known:?} (or `base`)"))
+                ctx.err(
+                    field,
+                    format!("names the body `{name}`, which does not exist"),
+                    format!("name one of the bodies {known:?} (or `base`)"),
+                )
             })
     };
     let mut joints = Vec::new();
@@ -191,27 +254,40 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     let (mut lower, mut upper, mut tlo, mut thi, mut initial) =
         (vec![], vec![], vec![], vec![], vec![]);
     let (mut stiffness, mut damping, mut rest) = (vec![], vec![], vec![]);
+    let mut joint_bounds_deg = Vec::new();
     for (j, js) in spec.joints.iter().enumerate() {
         let f = |s: &str| format!("joints[{j}].{s}");
         if spec.joints[..j].iter().any(|o| o.name == js.name) {
             return Err(ctx.err(
                 f("name"),
-                format!("`{}` is used twice: give every joint its own name", js.name),
+                format!("`{}` is used twice", js.name),
+                "give every joint its own name",
             ));
         }
         let parent = body_index(f("parent"), &js.parent)?;
         let child = body_index(f("child"), &js.child)?
-            .ok_or_else(|| ctx.err(f("child"), "the base cannot be a child: name a body"))?;
+            .ok_or_else(|| {
+                ctx.err(
+                    f("child"),
+                    "the base cannot be a child",
+                    "name the body this joint moves",
+                )
+            })?;
         let axis = |field: &str, a: Option<[f64; 3]>| -> Result<Vector3<f64>, ScenarioError> {
             let a = a.ok_or_else(|| {
                 ctx.err(
                     f(field),
-                    format!("a {} joint needs `{field}` = [x, y, z]", js.kind),
+                    format!("a {} joint needs `{field}`", js.kind),
+                    format!("add `{field} = [x, y, z]`"),
                 )
             })?;
             let v = Vector3::from(ctx.finite(f(field), a)?);
             if v.norm() < 1e-12 {
-                return Err(ctx.err(f(field), "must be a nonzero vector"));
+                return Err(ctx.err(
+                    f(field),
+                    format!("must be a nonzero vector, got {:?}", v.as_slice()),
+                    "give the axis direction, e.g. [1.0, 0.0, 0.0]",
+                ));
             }
             Ok(v)
         };
@@ -228,9 +304,8 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             other => {
                 return Err(ctx.err(
                     f("type"),
-                    format!(
-                    "`{other}` is not a joint type: use revolute, universal, spherical or fixed"
-                ),
+                    format!("`{other}` is not a joint type"),
+                    "use revolute, universal, spherical or fixed",
                 ))
             }
         };
@@ -252,6 +327,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                         "has {} names, the joint has {dofs} degrees of freedom",
                         n.len()
                     ),
+                    format!("give {dofs} names"),
                 ))
             }
             None if dofs == 1 => vec![js.name.clone()],
@@ -269,21 +345,16 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             default_torque,
         )?;
         let init = per_dof(&ctx, f("initial_deg"), &js.initial_deg, dofs, 0.0)?;
+        let entry = |name: &str, value: &Option<PerDof<[f64; 2]>>, i: usize| match value {
+            Some(PerDof::Many(_)) if dofs > 1 => f(&format!("{name}[{i}]")),
+            Some(_) => f(name),
+            None => "controls.torque_bounds".to_string(),
+        };
         for i in 0..dofs {
             let [lo, hi] = bounds[i];
-            if lo.is_nan() || hi.is_nan() || lo > hi {
-                return Err(ctx.err(
-                    f("bounds_deg"),
-                    format!("lower {lo} > upper {hi}: give [lower, upper]"),
-                ));
-            }
+            check_bounds(&ctx, entry("bounds_deg", &js.bounds_deg, i), lo, hi, "deg")?;
             let [a, b] = torques[i];
-            if a.is_nan() || b.is_nan() || a > b {
-                return Err(ctx.err(
-                    f("torque_bounds"),
-                    format!("lower {a} > upper {b}: give [lower, upper]"),
-                ));
-            }
+            check_bounds(&ctx, entry("torque_bounds", &js.torque_bounds, i), a, b, "N m")?;
             if !init[i].is_finite() || init[i] < lo || init[i] > hi {
                 return Err(ctx.err(
                     f("initial_deg"),
@@ -291,8 +362,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                         "initial angle {} deg lies outside the bounds [{lo}, {hi}] deg",
                         init[i]
                     ),
+                    "give a finite initial angle within `bounds_deg`, or widen the bounds",
                 ));
             }
+            joint_bounds_deg.push((lo, hi));
             lower.push(lo.to_radians());
             upper.push(hi.to_radians());
             tlo.push(a);
@@ -313,6 +386,11 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                             "must be a finite number{}, got {x}",
                             if deg { "" } else { " >= 0" }
                         ),
+                        if deg {
+                            "give a finite angle in degrees"
+                        } else {
+                            "give a finite number >= 0 (0: none)"
+                        },
                     ));
                 }
                 out.push(if deg { x.to_radians() } else { x });
@@ -327,10 +405,30 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             child_point,
         });
     }
-    let gravity =
-        Vector3::from(ctx.finite("gravity".into(), spec.gravity.unwrap_or([0.0, 0.0, -9.81]))?);
-    let mut system = MultibodySystem::new(bodies, joints, gravity)
-        .map_err(|e| ctx.err("joints", e.to_string()))?;
+    let gravity = Vector3::from(ctx.finite(
+        "gravity".into(),
+        spec.gravity.unwrap_or([0.0, 0.0, -9.81]),
+    )?);
+    check_tree(&ctx, &spec, &joints)?;
+    let mut system = MultibodySystem::new(bodies, joints, gravity).map_err(|e| {
+        let (field, fix) = match &e {
+            SystemError::BadAxis { joint, reason } => {
+                let j = spec.joints.iter().position(|js| &js.name == joint);
+                let which = if reason.contains("orthogonal") {
+                    "second_axis"
+                } else {
+                    "axis"
+                };
+                (
+                    j.map(|j| format!("joints[{j}].{which}"))
+                        .unwrap_or_else(|| "joints".into()),
+                    "give nonzero finite axes; the two axes of a universal joint must be orthogonal",
+                )
+            }
+            _ => ("joints".to_string(), "make the joints a tree on the base"),
+        };
+        ctx.err(field, &e, fix)
+    })?;
     if stiffness.iter().chain(&damping).any(|&x| x != 0.0) {
         system = system
             .with_springs(JointSprings {
@@ -338,103 +436,168 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                 damping,
                 rest,
             })
-            .map_err(|e| ctx.err("joints", e.to_string()))?;
+            .map_err(|e| ctx.err("joints", &e, "give finite stiffness and damping >= 0"))?;
     }
     let d = system.dofs();
     if d == 0 {
         return Err(ctx.err(
             "joints",
             "the system has no degree of freedom: every joint is fixed",
+            "make at least one joint revolute, universal or spherical",
         ));
     }
     ctx.positive("time.duration".into(), spec.time.duration)?;
     if spec.time.intervals < 4 {
         return Err(ctx.err(
             "time.intervals",
-            format!("N = {} is too small: use at least 4", spec.time.intervals),
+            format!("N = {} is too small", spec.time.intervals),
+            "use at least 4 intervals (the index finger uses 50)",
         ));
     }
-    if spec.time.intervals > 1_000_000 {
+    if spec.time.intervals > MAX_INTERVALS {
         return Err(ctx.err(
             "time.intervals",
-            format!(
-                "N = {} is too large: use at most 1000000",
-                spec.time.intervals
-            ),
+            format!("N = {} is too large", spec.time.intervals),
+            format!("use at most {MAX_INTERVALS} intervals"),
         ));
     }
     let momentum = |field: &str,
                     m: &Option<MomentumSpec>|
      -> Result<Option<Vec<f64>>, ScenarioError> {
+        let fix = format!("use \"rest\", \"free\" or {d} finite numbers [N m s]");
         match m {
             None => Ok(Some(vec![0.0; d])),
             Some(MomentumSpec::Keyword(k)) if k == "rest" => Ok(Some(vec![0.0; d])),
             Some(MomentumSpec::Keyword(k)) if k == "free" => Ok(None),
-            Some(MomentumSpec::Keyword(k)) => Err(ctx.err(
+            Some(MomentumSpec::Keyword(k)) => {
+                Err(ctx.err(field, format!("`{k}` is not a momentum"), fix))
+            }
+            Some(MomentumSpec::Values(v)) if v.len() != d => Err(ctx.err(
                 field,
-                format!("`{k}` is not a momentum: use \"rest\", \"free\" or {d} numbers"),
+                format!("has {} entries, the system has {d} degrees of freedom", v.len()),
+                fix,
             )),
-            Some(MomentumSpec::Values(v)) if v.len() == d && v.iter().all(|x| x.is_finite()) => {
-                Ok(Some(v.clone()))
-            }
-            Some(MomentumSpec::Values(v)) => {
-                Err(ctx.err(field, format!("needs {d} finite numbers, got {v:?}")))
-            }
+            Some(MomentumSpec::Values(v)) => match v.iter().position(|x| !x.is_finite()) {
+                Some(i) => Err(ctx.err(
+                    format!("{field}[{i}]"),
+                    format!("must be a finite number, got {}", v[i]),
+                    fix,
+                )),
+                None => Ok(Some(v.clone())),
+            },
         }
     };
     let initial_momentum = momentum("boundary.initial_momentum", &spec.boundary.initial_momentum)?;
     let final_momentum = momentum("boundary.final_momentum", &spec.boundary.final_momentum)?;
-    let point_of = |field: &str,
+    // A body point: `body` names the body, `point` the point on it (default its distal end).
+    let point_of = |body_field: &str,
+                    point_field: &str,
                     body: &Option<String>,
                     point: &Option<[f64; 3]>|
-     -> Result<Option<BodyPoint>, ScenarioError> {
+     -> Result<Option<(usize, Vector3<f64>)>, ScenarioError> {
         let Some(name) = body else { return Ok(None) };
-        let k = body_index(format!("{field}.body"), name)?
-            .ok_or_else(|| ctx.err(format!("{field}.body"), "name a body, not the base"))?;
+        let k = body_index(body_field.to_string(), name)?.ok_or_else(|| {
+            ctx.err(
+                body_field,
+                "names the base, which does not move",
+                "name a body",
+            )
+        })?;
         let p = match point {
-            Some(p) => Vector3::from(ctx.finite(format!("{field}.point"), *p)?),
+            Some(p) => Vector3::from(ctx.finite(point_field.to_string(), *p)?),
             None => ends[k],
         };
-        Ok(Some(BodyPoint::new(&system, k, &p)))
+        Ok(Some((k, p)))
     };
+    let mut reach_of_target = None;
     let target = match &spec.target {
         None => Target::None,
         Some(t) => match (&t.configuration_deg, &t.position) {
             (Some(c), None) => {
-                if c.len() != d || !c.iter().all(|x| x.is_finite()) {
+                if c.len() != d {
                     return Err(ctx.err(
                         "target.configuration_deg",
-                        format!("needs {d} finite angles"),
+                        format!("has {} angles, the system has {d} degrees of freedom", c.len()),
+                        format!("give {d} angles [deg] in the order {dof_names:?}"),
                     ));
+                }
+                for (i, (&x, &(lo, hi))) in c.iter().zip(&joint_bounds_deg).enumerate() {
+                    if !(x.is_finite() && lo <= x && x <= hi) {
+                        return Err(ctx.err(
+                            format!("target.configuration_deg[{i}]"),
+                            format!(
+                                "angle `{}` = {x} deg is not a finite angle within its bounds [{lo}, {hi}] deg",
+                                dof_names[i]
+                            ),
+                            "give a finite final angle within the joint's `bounds_deg`",
+                        ));
+                    }
                 }
                 Target::Configuration(c.iter().map(|x| x.to_radians()).collect())
             }
             (None, Some(pos)) => {
-                let point = point_of("target", &t.body, &t.point)?.ok_or_else(|| {
-                    ctx.err(
-                        "target.body",
-                        "a position target needs the `body` that carries the point",
-                    )
-                })?;
+                let (k, p) = point_of("target.body", "target.point", &t.body, &t.point)?
+                    .ok_or_else(|| {
+                        ctx.err(
+                            "target.body",
+                            "a position target needs the body that carries the point",
+                            "add `body = \"NAME\"` to [target]",
+                        )
+                    })?;
+                let position = Vector3::from(ctx.finite("target.position".into(), *pos)?);
+                let (base, reach, base_joint) = chain_reach(&system, k, &p);
+                let dist = (position - base).norm();
+                let fix = format!(
+                    "move the target within {reach:.6} m of the base joint `{}` at {:?} m, or lengthen the chain",
+                    base_joint,
+                    base.as_slice()
+                );
+                if !reach.is_finite() || !dist.is_finite() {
+                    return Err(ctx.err(
+                        "target.position",
+                        format!("the distance {dist} m to the base joint or the chain's reach {reach} m is not finite"),
+                        fix,
+                    ));
+                }
+                if dist > reach * (1.0 + 1e-12) {
+                    return Err(ctx.err(
+                        "target.position",
+                        format!(
+                            "lies {dist:.6} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m (the sum of the distances from the base joint along the chain to the target point)",
+                            spec.bodies[k].name
+                        ),
+                        fix,
+                    ));
+                }
+                reach_of_target = Some(reach);
                 Target::Point {
-                    point,
-                    position: Vector3::from(ctx.finite("target.position".into(), *pos)?),
+                    point: BodyPoint::new(&system, k, &p),
+                    position,
                 }
             }
-            _ => {
+            (Some(_), Some(_)) => {
+                return Err(ctx.err(
+                    "target.configuration_deg",
+                    "the target has both `position` and `configuration_deg`",
+                    "give either `position` (with `body`) or `configuration_deg`",
+                ))
+            }
+            (None, None) => {
                 return Err(ctx.err(
                     "target",
-                    "give either `position` (with `body`) or `configuration_deg`",
+                    "the target has neither `position` nor `configuration_deg`",
+                    "give `position` (with `body`) or `configuration_deg`, or remove [target] for a free end",
                 ))
             }
         },
     };
     let point = match point_of(
-        "criterion.jerk",
+        "criterion.jerk_body",
+        "criterion.jerk_point",
         &spec.criterion.jerk_body,
         &spec.criterion.jerk_point,
     )? {
-        Some(p) => Some(p),
+        Some((k, p)) => Some(BodyPoint::new(&system, k, &p)),
         None => match &target {
             Target::Point { point, .. } => Some(point.clone()),
             _ => None,
@@ -457,9 +620,27 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         torque_bounds: tlo.into_iter().zip(thi).collect(),
         criterion,
     };
-    problem
-        .validate()
-        .map_err(|e| ctx.err("scenario", e.to_string()))?;
+    problem.validate().map_err(|e| {
+        ctx.err(
+            "scenario",
+            &e,
+            "correct the field the message names",
+        )
+    })?;
+    if let Some(reach) = reach_of_target {
+        let r = reachability(&problem);
+        if !r.reachable {
+            return Err(ctx.err(
+                "target.position",
+                format!(
+                    "cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (at u = {:?} deg; the chain's reach is {reach:.6} m)",
+                    r.distance,
+                    r.degrees()
+                ),
+                "move the target, or widen the joints' `bounds_deg`",
+            ));
+        }
+    }
     Ok(Scenario {
         name: spec.name.clone().unwrap_or_else(|| {
             std::path::Path::new(file)
@@ -477,6 +658,170 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     })
 }
 
+/// Largest N a scenario may ask for.
+pub const MAX_INTERVALS: usize = 1_000_000;
+
+fn check_bounds(
+    ctx: &Ctx,
+    field: String,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<(), ScenarioError> {
+    let fix = format!("give [lower, upper] {unit} with lower <= upper (-inf and inf mean unbounded)");
+    if lo.is_nan() || hi.is_nan() {
+        Err(ctx.err(field, format!("bounds [{lo}, {hi}] hold nan"), fix))
+    } else if lo > hi {
+        Err(ctx.err(field, format!("lower {lo} > upper {hi}"), fix))
+    } else if lo == f64::INFINITY || hi == f64::NEG_INFINITY {
+        Err(ctx.err(field, format!("bounds [{lo}, {hi}] admit no value"), fix))
+    } else {
+        Ok(())
+    }
+}
+
+/// Every body hangs from exactly one joint, and following the parents always ends at the
+/// base (checked here to name the offending field; [`MultibodySystem::new`] checks it too).
+fn check_tree(ctx: &Ctx, spec: &ScenarioFile, joints: &[Joint]) -> Result<(), ScenarioError> {
+    let nb = spec.bodies.len();
+    let mut joint_of = vec![usize::MAX; nb];
+    for (j, joint) in joints.iter().enumerate() {
+        let k = joint.child;
+        if joint_of[k] != usize::MAX {
+            return Err(ctx.err(
+                format!("joints[{j}].child"),
+                format!(
+                    "body `{}` is already the child of joint `{}`",
+                    spec.bodies[k].name, joints[joint_of[k]].name
+                ),
+                "every body hangs from exactly one joint: name another child",
+            ));
+        }
+        joint_of[k] = j;
+    }
+    if let Some(k) = joint_of.iter().position(|&j| j == usize::MAX) {
+        let name = &spec.bodies[k].name;
+        return Err(ctx.err(
+            format!("bodies[{k}].name"),
+            format!("body `{name}` is attached by no joint"),
+            format!("add a [[joints]] entry with `child = \"{name}\"`"),
+        ));
+    }
+    for j in 0..joints.len() {
+        let mut current = j;
+        for _ in 0..joints.len() {
+            match joints[current].parent {
+                None => break,
+                Some(p) => current = joint_of[p],
+            }
+            if current == j {
+                return Err(ctx.err(
+                    format!("joints[{j}].parent"),
+                    format!(
+                        "the joints form a cycle through body `{}`: joint `{}` hangs from a body that hangs from it",
+                        spec.bodies[joints[j].child].name, joints[j].name
+                    ),
+                    "make every chain of parents end at `base`",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The base joint of the chain that carries `point` on `body`, its position in the world,
+/// and the chain's reach: the sum of the distances from the base joint along the chain to
+/// the point, an upper bound of how far from the base joint the point can get.
+pub fn chain_reach(
+    system: &MultibodySystem,
+    body: usize,
+    point: &Vector3<f64>,
+) -> (Vector3<f64>, f64, String) {
+    let joints = system.joints();
+    let (mut k, mut p, mut reach) = (body, *point, 0.0);
+    for _ in 0..=joints.len() {
+        let Some(joint) = joints.iter().find(|j| j.child == k) else {
+            break;
+        };
+        reach += (p - joint.child_point).norm();
+        match joint.parent {
+            None => return (joint.parent_point, reach, joint.name.clone()),
+            Some(parent) => {
+                k = parent;
+                p = joint.parent_point;
+            }
+        }
+    }
+    (Vector3::zeros(), f64::INFINITY, String::new())
+}
+
+/// Whether a point target can be reached within the joint bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reachability {
+    /// The closest posture inverse kinematics found [rad].
+    pub posture: Vec<f64>,
+    /// Its remaining distance to the target [m].
+    pub distance: f64,
+    /// The distance accepted as reached [m].
+    pub tolerance: f64,
+    /// Whether `distance <= tolerance`.
+    pub reachable: bool,
+}
+
+impl Reachability {
+    /// The posture in degrees, rounded to 1e-3 deg.
+    pub fn degrees(&self) -> Vec<f64> {
+        self.posture
+            .iter()
+            .map(|v| (v.to_degrees() * 1e3).round() / 1e3)
+            .collect()
+    }
+}
+
+/// Inverse kinematics within the joint bounds, from the initial configuration and from
+/// the middle of the bounds; the closer result counts. Problems without a point target
+/// are reachable.
+pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
+    let Target::Point { point, .. } = &problem.target else {
+        let (posture, _) = inverse_kinematics(problem, &problem.initial.u);
+        return Reachability {
+            posture,
+            distance: 0.0,
+            tolerance: 0.0,
+            reachable: true,
+        };
+    };
+    let _ = point;
+    let mid: Vec<f64> = problem
+        .joint_bounds
+        .iter()
+        .zip(&problem.initial.u)
+        .map(|(&(lo, hi), &u)| {
+            if lo.is_finite() && hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                u
+            }
+        })
+        .collect();
+    let mut best = inverse_kinematics(problem, &problem.initial.u);
+    if !(best.1 <= REACH_TOLERANCE) {
+        let other = inverse_kinematics(problem, &mid);
+        if other.1 < best.1 || best.1.is_nan() {
+            best = other;
+        }
+    }
+    Reachability {
+        reachable: best.1 <= REACH_TOLERANCE,
+        posture: best.0,
+        distance: best.1,
+        tolerance: REACH_TOLERANCE,
+    }
+}
+
+/// The distance [m] inverse kinematics must reach for a target to count as reachable.
+pub const REACH_TOLERANCE: f64 = 1e-9;
+
 fn criterion_from_spec(
     ctx: &Ctx,
     c: &CriterionSpec,
@@ -485,9 +830,17 @@ fn criterion_from_spec(
     let term = |field: String, name: &str| {
         criterion_by_name(name, point).ok_or_else(|| {
             if CRITERION_NAMES.contains(&name) {
-                ctx.err(field, format!("`{name}` needs a body point: give [target] with `body` and `position`, or criterion.jerk_body"))
+                ctx.err(
+                    field,
+                    format!("`{name}` needs a body point, and the scenario has none"),
+                    "give [target] with `body` and `position`, or `criterion.jerk_body`",
+                )
             } else {
-                ctx.err(field, format!("`{name}` is not a criterion: use one of {CRITERION_NAMES:?}"))
+                ctx.err(
+                    field,
+                    format!("`{name}` is not a criterion"),
+                    format!("use one of {CRITERION_NAMES:?}"),
+                )
             }
         })
     };
@@ -501,13 +854,30 @@ fn criterion_from_spec(
                     return Err(ctx.err(
                         format!("criterion.terms[{i}].weight"),
                         format!("must be finite and >= 0, got {w}"),
+                        "give a finite weight >= 0",
                     ));
                 }
                 out.push((w, term(format!("criterion.terms[{i}].name"), &t.name)?));
             }
+            if out.iter().all(|(w, _)| *w == 0.0) {
+                return Err(ctx.err(
+                    "criterion.terms",
+                    "every weight is zero, so there is nothing to minimise",
+                    "give at least one term a positive weight",
+                ));
+            }
             Ok(Criterion { terms: out })
         }
-        _ => Err(ctx.err("criterion", "give either `name` or a nonempty `terms` list")),
+        (Some(_), Some(_)) => Err(ctx.err(
+            "criterion.terms",
+            "the criterion has both `name` and `terms`",
+            "give either `name` or `terms`",
+        )),
+        _ => Err(ctx.err(
+            "criterion",
+            "the criterion has neither `name` nor a nonempty `terms` list",
+            format!("add `name = \"min_effort\"` (one of {CRITERION_NAMES:?}) or `terms`"),
+        )),
     }
 }
 
@@ -517,17 +887,32 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         options.settings.tol = ctx.positive("solver.tol".into(), t)?;
     }
     if let Some(m) = s.max_iter {
+        if m > i32::MAX as usize {
+            return Err(ctx.err(
+                "solver.max_iter",
+                format!("{m} is too large"),
+                format!("give at most {}", i32::MAX),
+            ));
+        }
         options.settings.max_iter = m;
     }
     if let Some(p) = s.print_level {
         if !(0..=12).contains(&p) {
-            return Err(ctx.err("solver.print_level", format!("must be 0..12, got {p}")));
+            return Err(ctx.err(
+                "solver.print_level",
+                format!("must be 0..12, got {p}"),
+                "give an integer from 0 (silent) to 12",
+            ));
         }
         options.settings.print_level = p;
     }
     if let Some(k) = s.starts {
         if k == 0 || k > 10_000 {
-            return Err(ctx.err("solver.starts", format!("must be 1..10000, got {k}")));
+            return Err(ctx.err(
+                "solver.starts",
+                format!("must be 1..10000, got {k}"),
+                "give 1 to 10000 starts",
+            ));
         }
         options.starts = k;
     }
@@ -535,25 +920,37 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         options.seed = seed;
     }
     for (name, value) in &s.options {
-        let v =
-            match value {
-                toml::Value::String(s) => OptionValue::Str(s.clone()),
-                toml::Value::Float(x) => OptionValue::Num(*x),
-                toml::Value::Integer(i) => OptionValue::Int(i32::try_from(*i).map_err(|_| {
-                    ctx.err(format!("solver.options.{name}"), "integer out of range")
-                })?),
-                other => {
-                    return Err(ctx.err(
-                        format!("solver.options.{name}"),
-                        format!("must be a string or a number, got {other}"),
-                    ))
-                }
-            };
+        let field = format!("solver.options.{name}");
+        let v = match value {
+            toml::Value::String(s) => OptionValue::Str(s.clone()),
+            toml::Value::Float(x) if x.is_finite() => OptionValue::Num(*x),
+            toml::Value::Float(x) => {
+                return Err(ctx.err(
+                    field,
+                    format!("must be a finite number, got {x}"),
+                    "give a finite number",
+                ))
+            }
+            toml::Value::Integer(i) => OptionValue::Int(i32::try_from(*i).map_err(|_| {
+                ctx.err(
+                    field.clone(),
+                    format!("integer {i} is out of range"),
+                    "give an integer that fits in 32 bits",
+                )
+            })?),
+            other => {
+                return Err(ctx.err(
+                    field,
+                    format!("must be a string or a number, got {other}"),
+                    "give a string or a number, as Ipopt's option expects",
+                ))
+            }
+        };
         options.settings = options.settings.with_option(name, v);
     }
     options
         .settings
         .validate()
-        .map_err(|e| ctx.err("solver", e.to_string()))?;
+        .map_err(|e| ctx.err("solver", e, "correct the Ipopt setting the message names"))?;
     Ok(options)
 }

@@ -1,5 +1,6 @@
 //! Scenario files: a TOML schema ([`schema`]), its conversion into the model with every
-//! check of sense ([`convert`]), and errors that name the file, field and fix.
+//! check of sense ([`convert`]), and errors that name the file, line, column, field and fix
+//! ([`error`]).
 pub mod convert;
 pub mod error;
 pub mod schema;
@@ -12,11 +13,9 @@ use std::path::Path;
 
 /// Parses TOML text into a scenario; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-    let spec: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
-        file: file.to_string(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
-    convert(spec, file)
+    let spec: ScenarioFile =
+        toml::from_str(text).map_err(|e| ScenarioError::from_toml(&e, text, file))?;
+    convert(spec, file).map_err(|e| e.located(text))
 }
 
 /// Reads and converts a scenario file.

@@ -94,7 +94,10 @@ pub enum ShapeSpec {
 
 /// One value per degree of freedom, or one value for a one-degree-of-freedom joint.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "one value (a number; for bounds a [lower, upper] pair) or a list of them, one per degree of freedom"
+)]
 pub enum PerDof<T> {
     /// A single value.
     One(T),
@@ -151,7 +154,10 @@ pub struct TimeSpec {
 
 /// A momentum condition: `"rest"` (zero), `"free"`, or the values [N m s].
 #[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "\"rest\", \"free\" or a list of numbers, one per degree of freedom"
+)]
 pub enum MomentumSpec {
     /// `rest` or `free`.
     Keyword(String),
