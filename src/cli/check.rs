@@ -3,8 +3,10 @@ use super::exit;
 use super::output::load;
 use super::Overrides;
 use dmocc::ipopt::Problem;
-use dmocc::ocp::initial_guess::{default_guess, inverse_kinematics};
+use dmocc::mechanics::JointKind;
+use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::{Target, Transcription};
+use dmocc::scenario::convert::{chain_reach, reachability};
 use std::path::PathBuf;
 
 /// Arguments of `dmocc check`.
@@ -30,13 +32,17 @@ pub fn run(a: CheckArgs) -> u8 {
     say!("{}: {} ({})", s.file, s.name, s.description);
     say!("bodies:");
     for b in sys.bodies() {
+        let e = &b.euler;
         say!(
-            "  {:<12} mass {:.6e} kg  Euler tensor E = ({:.4e}, {:.4e}, {:.4e}) kg m^2",
+            "  {:<12} mass {:.6e} kg  principal inertia J = ({:.4e}, {:.4e}, {:.4e}) kg m^2  Euler tensor E = ({:.4e}, {:.4e}, {:.4e}) kg m^2",
             b.name,
             b.mass,
-            b.euler[0],
-            b.euler[1],
-            b.euler[2]
+            e[1] + e[2],
+            e[0] + e[2],
+            e[0] + e[1],
+            e[0],
+            e[1],
+            e[2]
         );
     }
     say!("joints:");
@@ -53,18 +59,19 @@ pub fn run(a: CheckArgs) -> u8 {
             })
             .collect();
         say!(
-            "  {:<8} {:?} {parent} -> {}  bounds {}",
+            "  {:<8} {:<34} {parent} -> {}  bounds {}",
             joint.name,
-            joint.kind,
+            kind(&joint.kind),
             sys.bodies()[joint.child].name,
             bounds.join(", ")
         );
     }
     say!(
-        "coordinates n = {}, constraints m = {}, degrees of freedom {}; total mass {:.6e} kg",
+        "coordinates n = {}, constraints m = {}, degrees of freedom {} ({}); total mass {:.6e} kg",
         sys.coordinates(),
         sys.constraint_count(),
         sys.dofs(),
+        s.dof_names.join(", "),
         sys.total_mass()
     );
     say!(
@@ -84,21 +91,33 @@ pub fn run(a: CheckArgs) -> u8 {
                 nlp.jacobian_structure().len(),
                 nlp.hessian_structure().len()
             );
-            if let Target::Point { position, .. } = &p.target {
-                let (end, dist) = inverse_kinematics(p, &p.initial.u);
-                let reachable = dist < 1e-9;
+            if let Target::Point { position, point } = &p.target {
+                let (base, reach, base_joint) = chain_reach(sys, point);
+                let dist = (position - base).norm();
+                let r = reachability(p);
                 say!(
-                    "target {:?} m: {} within the joint bounds (inverse kinematics: distance {:.2e} m at u = {:?} deg); components handed to Ipopt: {:?}",
+                    "target {:?} m: {} within the joint bounds (inverse kinematics: distance {:.2e} m at u = {:?} deg); {:.6} m from the base joint `{base_joint}`, reach of the chain {:.6} m; components handed to Ipopt: {:?}",
                     position.as_slice(),
-                    if reachable { "reachable" } else { "NOT reachable" },
+                    if r.reachable { "reachable" } else { "NOT reachable" },
+                    r.distance,
+                    r.degrees(),
                     dist,
-                    end.iter().map(|v| (v.to_degrees() * 1e3).round() / 1e3).collect::<Vec<_>>(),
+                    reach,
                     nlp.target_components()
                 );
-                if !reachable {
-                    eprintln!("error: {}: field `target.position`: the point cannot reach it within the joint bounds (closest {:.3e} m away)", s.file, dist);
+                if dist > reach * (1.0 + 1e-12) {
+                    eprintln!("error: {}: field `target.position`: lies {dist:.6} m from the base joint `{base_joint}`, farther than the chain can reach: at most {reach:.6} m (fix: move the target within reach)", s.file);
                     return exit::INPUT;
                 }
+                if !r.reachable {
+                    eprintln!("error: {}: field `target.position`: cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (the chain's reach is {reach:.6} m) (fix: move the target, or widen the joints' `bounds_deg`)", s.file, r.distance);
+                    return exit::INPUT;
+                }
+            } else {
+                say!("target: {}", match &p.target {
+                    Target::Configuration(_) => "a final configuration",
+                    _ => "none (free end)",
+                });
             }
             exit::SUCCESS
         }
@@ -106,5 +125,18 @@ pub fn run(a: CheckArgs) -> u8 {
             eprintln!("error: {}: {e}", s.file);
             exit::INPUT
         }
+    }
+}
+
+/// A joint's type and axes, e.g. `revolute about [1, 0, 0]`.
+fn kind(k: &JointKind) -> String {
+    let v = |a: &nalgebra::Vector3<f64>| format!("[{}, {}, {}]", a[0], a[1], a[2]);
+    match k {
+        JointKind::Revolute { axis } => format!("revolute about {}", v(axis)),
+        JointKind::Universal { first, second } => {
+            format!("universal about {} then {}", v(first), v(second))
+        }
+        JointKind::Spherical => "spherical".into(),
+        JointKind::Fixed => "fixed".into(),
     }
 }

@@ -545,7 +545,8 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                         )
                     })?;
                 let position = Vector3::from(ctx.finite("target.position".into(), *pos)?);
-                let (base, reach, base_joint) = chain_reach(&system, k, &p);
+                let point = BodyPoint::new(&system, k, &p);
+                let (base, reach, base_joint) = chain_reach(&system, &point);
                 let dist = (position - base).norm();
                 let fix = format!(
                     "move the target within {reach:.6} m of the base joint `{}` at {:?} m, or lengthen the chain",
@@ -570,10 +571,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                     ));
                 }
                 reach_of_target = Some(reach);
-                Target::Point {
-                    point: BodyPoint::new(&system, k, &p),
-                    position,
-                }
+                Target::Point { point, position }
             }
             (Some(_), Some(_)) => {
                 return Err(ctx.err(
@@ -729,26 +727,27 @@ fn check_tree(ctx: &Ctx, spec: &ScenarioFile, joints: &[Joint]) -> Result<(), Sc
     Ok(())
 }
 
-/// The base joint of the chain that carries `point` on `body`, its position in the world,
-/// and the chain's reach: the sum of the distances from the base joint along the chain to
-/// the point, an upper bound of how far from the base joint the point can get.
-pub fn chain_reach(
-    system: &MultibodySystem,
-    body: usize,
-    point: &Vector3<f64>,
-) -> (Vector3<f64>, f64, String) {
+/// The base joint of the chain that carries `point`, its position in the world, and the
+/// chain's reach: the sum of the distances from the base joint along the chain (joint to
+/// joint) to the point, an upper bound of how far from the base joint the point can get.
+/// (Distances between points of one rigid body do not depend on the configuration, so
+/// they are measured at u = 0.)
+pub fn chain_reach(system: &MultibodySystem, point: &BodyPoint) -> (Vector3<f64>, f64, String) {
+    let q = system.configuration_of(&vec![0.0; system.dofs()]);
     let joints = system.joints();
-    let (mut k, mut p, mut reach) = (body, *point, 0.0);
+    let world = |body: usize, p: &Vector3<f64>| BodyPoint::new(system, body, p).position(&q);
+    let (mut k, mut x, mut reach) = (point.body, point.position(&q), 0.0);
     for _ in 0..=joints.len() {
         let Some(joint) = joints.iter().find(|j| j.child == k) else {
             break;
         };
-        reach += (p - joint.child_point).norm();
+        let at = world(k, &joint.child_point);
+        reach += (x - at).norm();
         match joint.parent {
-            None => return (joint.parent_point, reach, joint.name.clone()),
+            None => return (at, reach, joint.name.clone()),
             Some(parent) => {
                 k = parent;
-                p = joint.parent_point;
+                x = at;
             }
         }
     }

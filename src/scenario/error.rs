@@ -155,6 +155,8 @@ impl ScenarioError {
             "use one of the expected names".to_string()
         } else if raw.starts_with("invalid type") || raw.starts_with("invalid value") {
             "give a value of the expected type".to_string()
+        } else if raw.starts_with("expected") {
+            "give a value of the expected form".to_string()
         } else if raw.starts_with("invalid length") {
             "give exactly as many entries as expected".to_string()
         } else if raw.starts_with("duplicate") {

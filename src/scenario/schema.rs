@@ -96,7 +96,7 @@ pub enum ShapeSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(
     untagged,
-    expecting = "one value (a number; for bounds a [lower, upper] pair) or a list of them, one per degree of freedom"
+    expecting = "expected one value (a number; for bounds a [lower, upper] pair) or a list of them, one per degree of freedom"
 )]
 pub enum PerDof<T> {
     /// A single value.
@@ -156,7 +156,7 @@ pub struct TimeSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(
     untagged,
-    expecting = "\"rest\", \"free\" or a list of numbers, one per degree of freedom"
+    expecting = "expected \"rest\", \"free\" or a list of numbers, one per degree of freedom"
 )]
 pub enum MomentumSpec {
     /// `rest` or `free`.
