@@ -114,10 +114,13 @@ pub fn run(a: CheckArgs) -> u8 {
                     return exit::INPUT;
                 }
             } else {
-                say!("target: {}", match &p.target {
-                    Target::Configuration(_) => "a final configuration",
-                    _ => "none (free end)",
-                });
+                say!(
+                    "target: {}",
+                    match &p.target {
+                        Target::Configuration(_) => "a final configuration",
+                        _ => "none (free end)",
+                    }
+                );
             }
             exit::SUCCESS
         }

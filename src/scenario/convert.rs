@@ -61,7 +61,7 @@ impl Ctx<'_> {
         } else {
             Err(self.err(
                 field,
-                format!("must be a positive finite number, got {v}"),
+                format!("must be a positive finite number, got {}", num(v)),
                 "give a number > 0 (not nan or inf)",
             ))
         }
@@ -77,7 +77,7 @@ impl Ctx<'_> {
         } else {
             Err(self.err(
                 field,
-                format!("must hold finite numbers, got {v:?}"),
+                format!("must hold finite numbers, got {}", nums(&v)),
                 "replace nan and inf by finite numbers",
             ))
         }
@@ -98,8 +98,11 @@ fn per_dof<T: Clone>(
         Some(PerDof::Many(v)) if v.len() == dofs => Ok(v.clone()),
         Some(PerDof::Many(v)) => Err(ctx.err(
             field,
-            format!("has {} entries, the joint has {dofs} degrees of freedom", v.len()),
-            format!("give {dofs} entries, one per degree of freedom"),
+            format!(
+                "has {} entries, the joint has {dofs} degree(s) of freedom",
+                v.len()
+            ),
+            format!("give one value, or a list of exactly {dofs} (one per degree of freedom)"),
         )),
     }
 }
@@ -169,8 +172,8 @@ fn body_from_spec(
             }
             let j = Matrix3::from_fn(|r, s| inertia[r][s]);
             let fix = "give a symmetric positive definite tensor about the centre of mass [kg m^2]";
-            let props = MassProperties::given(m, c, j)
-                .map_err(|e| ctx.err(f("shape.inertia"), e, fix))?;
+            let props =
+                MassProperties::given(m, c, j).map_err(|e| ctx.err(f("shape.inertia"), e, fix))?;
             let body = RigidBody::from_mass_properties(&b.name, &props)
                 .map_err(|e| ctx.err(f("shape.inertia"), e, fix))?;
             physical(ctx, &f("shape"), &body)?;
@@ -221,10 +224,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         if spec.bodies[..k].iter().any(|o| o.name == b.name) || b.name == "base" {
             return Err(ctx.err(
                 format!("bodies[{k}].name"),
-                format!(
-                    "`{}` is used twice or is the reserved name `base`",
-                    b.name
-                ),
+                format!("`{}` is used twice or is the reserved name `base`", b.name),
                 "give every body its own name",
             ));
         }
@@ -265,14 +265,13 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             ));
         }
         let parent = body_index(f("parent"), &js.parent)?;
-        let child = body_index(f("child"), &js.child)?
-            .ok_or_else(|| {
-                ctx.err(
-                    f("child"),
-                    "the base cannot be a child",
-                    "name the body this joint moves",
-                )
-            })?;
+        let child = body_index(f("child"), &js.child)?.ok_or_else(|| {
+            ctx.err(
+                f("child"),
+                "the base cannot be a child",
+                "name the body this joint moves",
+            )
+        })?;
         let axis = |field: &str, a: Option<[f64; 3]>| -> Result<Vector3<f64>, ScenarioError> {
             let a = a.ok_or_else(|| {
                 ctx.err(
@@ -354,13 +353,21 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             let [lo, hi] = bounds[i];
             check_bounds(&ctx, entry("bounds_deg", &js.bounds_deg, i), lo, hi, "deg")?;
             let [a, b] = torques[i];
-            check_bounds(&ctx, entry("torque_bounds", &js.torque_bounds, i), a, b, "N m")?;
+            check_bounds(
+                &ctx,
+                entry("torque_bounds", &js.torque_bounds, i),
+                a,
+                b,
+                "N m",
+            )?;
             if !init[i].is_finite() || init[i] < lo || init[i] > hi {
                 return Err(ctx.err(
                     f("initial_deg"),
                     format!(
-                        "initial angle {} deg lies outside the bounds [{lo}, {hi}] deg",
-                        init[i]
+                        "initial angle {} deg lies outside the bounds [{}, {}] deg",
+                        num(init[i]),
+                        num(lo),
+                        num(hi)
                     ),
                     "give a finite initial angle within `bounds_deg`, or widen the bounds",
                 ));
@@ -383,8 +390,9 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                     return Err(ctx.err(
                         f(field),
                         format!(
-                            "must be a finite number{}, got {x}",
-                            if deg { "" } else { " >= 0" }
+                            "must be a finite number{}, got {}",
+                            if deg { "" } else { " >= 0" },
+                            num(x)
                         ),
                         if deg {
                             "give a finite angle in degrees"
@@ -405,10 +413,8 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             child_point,
         });
     }
-    let gravity = Vector3::from(ctx.finite(
-        "gravity".into(),
-        spec.gravity.unwrap_or([0.0, 0.0, -9.81]),
-    )?);
+    let gravity =
+        Vector3::from(ctx.finite("gravity".into(), spec.gravity.unwrap_or([0.0, 0.0, -9.81]))?);
     check_tree(&ctx, &spec, &joints)?;
     let mut system = MultibodySystem::new(bodies, joints, gravity).map_err(|e| {
         let (field, fix) = match &e {
@@ -461,32 +467,34 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             format!("use at most {MAX_INTERVALS} intervals"),
         ));
     }
-    let momentum = |field: &str,
-                    m: &Option<MomentumSpec>|
-     -> Result<Option<Vec<f64>>, ScenarioError> {
-        let fix = format!("use \"rest\", \"free\" or {d} finite numbers [N m s]");
-        match m {
-            None => Ok(Some(vec![0.0; d])),
-            Some(MomentumSpec::Keyword(k)) if k == "rest" => Ok(Some(vec![0.0; d])),
-            Some(MomentumSpec::Keyword(k)) if k == "free" => Ok(None),
-            Some(MomentumSpec::Keyword(k)) => {
-                Err(ctx.err(field, format!("`{k}` is not a momentum"), fix))
-            }
-            Some(MomentumSpec::Values(v)) if v.len() != d => Err(ctx.err(
-                field,
-                format!("has {} entries, the system has {d} degrees of freedom", v.len()),
-                fix,
-            )),
-            Some(MomentumSpec::Values(v)) => match v.iter().position(|x| !x.is_finite()) {
-                Some(i) => Err(ctx.err(
-                    format!("{field}[{i}]"),
-                    format!("must be a finite number, got {}", v[i]),
+    let momentum =
+        |field: &str, m: &Option<MomentumSpec>| -> Result<Option<Vec<f64>>, ScenarioError> {
+            let fix = format!("use \"rest\", \"free\" or {d} finite numbers [N m s]");
+            match m {
+                None => Ok(Some(vec![0.0; d])),
+                Some(MomentumSpec::Keyword(k)) if k == "rest" => Ok(Some(vec![0.0; d])),
+                Some(MomentumSpec::Keyword(k)) if k == "free" => Ok(None),
+                Some(MomentumSpec::Keyword(k)) => {
+                    Err(ctx.err(field, format!("`{k}` is not a momentum"), fix))
+                }
+                Some(MomentumSpec::Values(v)) if v.len() != d => Err(ctx.err(
+                    field,
+                    format!(
+                        "has {} entries, the system has {d} degrees of freedom",
+                        v.len()
+                    ),
                     fix,
                 )),
-                None => Ok(Some(v.clone())),
-            },
-        }
-    };
+                Some(MomentumSpec::Values(v)) => match v.iter().position(|x| !x.is_finite()) {
+                    Some(i) => Err(ctx.err(
+                        format!("{field}[{i}]"),
+                        format!("must be a finite number, got {}", num(v[i])),
+                        fix,
+                    )),
+                    None => Ok(Some(v.clone())),
+                },
+            }
+        };
     let initial_momentum = momentum("boundary.initial_momentum", &spec.boundary.initial_momentum)?;
     let final_momentum = momentum("boundary.final_momentum", &spec.boundary.final_momentum)?;
     // A body point: `body` names the body, `point` the point on it (default its distal end).
@@ -526,8 +534,11 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                         return Err(ctx.err(
                             format!("target.configuration_deg[{i}]"),
                             format!(
-                                "angle `{}` = {x} deg is not a finite angle within its bounds [{lo}, {hi}] deg",
-                                dof_names[i]
+                                "angle `{}` = {} deg is not a finite angle within its bounds [{}, {}] deg",
+                                dof_names[i],
+                                num(x),
+                                num(lo),
+                                num(hi)
                             ),
                             "give a finite final angle within the joint's `bounds_deg`",
                         ));
@@ -556,7 +567,11 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                 if !reach.is_finite() || !dist.is_finite() {
                     return Err(ctx.err(
                         "target.position",
-                        format!("the distance {dist} m to the base joint or the chain's reach {reach} m is not finite"),
+                        format!(
+                            "the distance {} m to the base joint or the chain's reach {} m is not finite",
+                            num(dist),
+                            num(reach)
+                        ),
                         fix,
                     ));
                 }
@@ -564,7 +579,8 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                     return Err(ctx.err(
                         "target.position",
                         format!(
-                            "lies {dist:.6} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m (the sum of the distances from the base joint along the chain to the target point)",
+                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m (the sum of the distances from the base joint along the chain to the target point)",
+                            num(dist),
                             spec.bodies[k].name
                         ),
                         fix,
@@ -618,13 +634,9 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         torque_bounds: tlo.into_iter().zip(thi).collect(),
         criterion,
     };
-    problem.validate().map_err(|e| {
-        ctx.err(
-            "scenario",
-            &e,
-            "correct the field the message names",
-        )
-    })?;
+    problem
+        .validate()
+        .map_err(|e| ctx.err("scenario", &e, "correct the field the message names"))?;
     if let Some(reach) = reach_of_target {
         let r = reachability(&problem);
         if !r.reachable {
@@ -656,6 +668,20 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     })
 }
 
+/// A number for a message: plain when moderate, in scientific notation when huge or tiny.
+fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn nums(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
 /// Largest N a scenario may ask for.
 pub const MAX_INTERVALS: usize = 1_000_000;
 
@@ -666,13 +692,22 @@ fn check_bounds(
     hi: f64,
     unit: &str,
 ) -> Result<(), ScenarioError> {
-    let fix = format!("give [lower, upper] {unit} with lower <= upper (-inf and inf mean unbounded)");
+    let fix =
+        format!("give [lower, upper] {unit} with lower <= upper (-inf and inf mean unbounded)");
     if lo.is_nan() || hi.is_nan() {
-        Err(ctx.err(field, format!("bounds [{lo}, {hi}] hold nan"), fix))
+        Err(ctx.err(
+            field,
+            format!("bounds [{}, {}] hold nan", num(lo), num(hi)),
+            fix,
+        ))
     } else if lo > hi {
-        Err(ctx.err(field, format!("lower {lo} > upper {hi}"), fix))
+        Err(ctx.err(field, format!("lower {} > upper {}", num(lo), num(hi)), fix))
     } else if lo == f64::INFINITY || hi == f64::NEG_INFINITY {
-        Err(ctx.err(field, format!("bounds [{lo}, {hi}] admit no value"), fix))
+        Err(ctx.err(
+            field,
+            format!("bounds [{}, {}] admit no value", num(lo), num(hi)),
+            fix,
+        ))
     } else {
         Ok(())
     }
@@ -852,7 +887,7 @@ fn criterion_from_spec(
                 if !(w.is_finite() && w >= 0.0) {
                     return Err(ctx.err(
                         format!("criterion.terms[{i}].weight"),
-                        format!("must be finite and >= 0, got {w}"),
+                        format!("must be finite and >= 0, got {}", num(w)),
                         "give a finite weight >= 0",
                     ));
                 }
@@ -926,7 +961,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
             toml::Value::Float(x) => {
                 return Err(ctx.err(
                     field,
-                    format!("must be a finite number, got {x}"),
+                    format!("must be a finite number, got {}", num(*x)),
                     "give a finite number",
                 ))
             }

@@ -134,10 +134,15 @@ impl ScenarioError {
             .as_ref()
             .map(|s| line_column(text, s.start))
             .unwrap_or((0, 0));
-        let mut field = match (&span, Locator::new(text)) {
-            (Some(s), Some(loc)) => loc.path_at(s.start),
-            _ => String::new(),
+        let malformed = toml::de::DeTable::parse(text).is_err();
+        let mut field = match &span {
+            Some(s) => Locator::recovered(text).path_at(s.start),
+            None => String::new(),
         };
+        let sane = |c: char| c.is_ascii_alphanumeric() || "_-.[]".contains(c);
+        if !field.chars().all(sane) {
+            field.clear();
+        }
         let quoted = |prefix: &str| -> Option<String> {
             let rest = raw.strip_prefix(prefix)?;
             let rest = rest.strip_prefix('`')?;
@@ -145,7 +150,9 @@ impl ScenarioError {
         };
         let fix = if let Some(name) = quoted("missing field ") {
             field = join(&field, &name);
-            format!("add `{name} = ...` to this table; see scenarios/index_finger.toml for the format")
+            format!(
+                "add `{name} = ...` to this table; see scenarios/index_finger.toml for the format"
+            )
         } else if let Some(name) = quoted("unknown field ") {
             if field.rsplit(['.', '[']).next() != Some(name.as_str()) {
                 field = join(&field, &name);
@@ -160,9 +167,22 @@ impl ScenarioError {
         } else if raw.starts_with("invalid length") {
             "give exactly as many entries as expected".to_string()
         } else if raw.starts_with("duplicate") {
-            "give each key once".to_string()
-        } else if field.is_empty() {
-            "correct the TOML syntax at this position".to_string()
+            let key = span
+                .as_ref()
+                .and_then(|s| text.get(s.clone()))
+                .map(|k| {
+                    k.trim()
+                        .trim_matches(['"', '\'', '[', ']'])
+                        .trim()
+                        .to_string()
+                })
+                .unwrap_or_default();
+            if !key.is_empty() && !key.contains(['\n', '.']) && key.len() < 64 {
+                field = join(&field, &key);
+            }
+            "give each key once: remove or rename the repeated one".to_string()
+        } else if malformed {
+            "correct the TOML syntax at this position (see https://toml.io)".to_string()
         } else {
             "correct the value".to_string()
         };
@@ -211,6 +231,14 @@ impl Locator {
         let mut loc = Self::default();
         loc.table("", doc.get_ref());
         Some(loc)
+    }
+
+    /// Indexes as much of `text` as the parser recovers (for malformed TOML).
+    pub fn recovered(text: &str) -> Self {
+        let (doc, _) = toml::de::DeTable::parse_recoverable(text);
+        let mut loc = Self::default();
+        loc.table("", doc.get_ref());
+        loc
     }
 
     fn table(&mut self, path: &str, t: &toml::de::DeTable<'_>) {

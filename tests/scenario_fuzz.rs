@@ -1,0 +1,265 @@
+//! Scenario files that cannot hurt: 5,000 mutants of `scenarios/index_finger.toml` (lines
+//! deleted, duplicated, numbers swapped for negatives, zeros, nan, inf, huge values or
+//! strings, truncation, flipped characters, renamed keys; seeded, so every run sees the
+//! same mutants) all end in `Ok` or a clean error that names the file, never in a panic.
+//! Those that parse also build their NLP (default guess and transcription) without a panic.
+use dmocc::ocp::initial_guess::default_guess;
+use dmocc::ocp::Transcription;
+use dmocc::scenario::{self, ScenarioError};
+use rand::seq::IndexedRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// How many mutants the test feeds the parser.
+const MUTANTS: usize = 5_000;
+
+const FILE: &str = "fuzz.toml";
+
+fn base() -> String {
+    std::fs::read_to_string("scenarios/index_finger.toml").expect("the index finger scenario")
+}
+
+/// Replacement values for a number.
+const VALUES: &[&str] = &[
+    "-1",
+    "0",
+    "-0.0",
+    "0.0",
+    "nan",
+    "-nan",
+    "inf",
+    "-inf",
+    "+inf",
+    "1e308",
+    "-1e308",
+    "1e-308",
+    "5e-324",
+    "1e30",
+    "999999999999",
+    "9223372036854775807",
+    "-9223372036854775808",
+    "3",
+    "\"abc\"",
+    "\"\"",
+    "true",
+    "[]",
+    "[1.0]",
+    "{}",
+    "1979-05-27",
+    "0x10",
+    "1_000",
+];
+
+/// Key names to rename to.
+const KEYS: &[&str] = &[
+    "name",
+    "type",
+    "length",
+    "radius",
+    "density",
+    "mass",
+    "parent",
+    "child",
+    "axis",
+    "bounds_deg",
+    "initial_deg",
+    "torque_bounds",
+    "duration",
+    "intervals",
+    "body",
+    "position",
+    "point",
+    "configuration_deg",
+    "tol",
+    "starts",
+    "size",
+    "apex_first",
+    "second_axis",
+    "stiffness",
+    "radiuss",
+    "lenght",
+    "x",
+];
+
+/// Byte ranges of the numbers in `text`.
+fn numbers(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = (b[i].is_ascii_digit() || b[i] == b'-')
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
+        if starts {
+            let mut j = i + 1;
+            while j < b.len() && (b[j].is_ascii_digit() || b"._eE-+".contains(&b[j])) {
+                j += 1;
+            }
+            if b[i..j].iter().any(|c| c.is_ascii_digit()) {
+                out.push((i, j));
+            }
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    if lines.is_empty() {
+        return text.to_string();
+    }
+    match rng.random_range(0..8) {
+        0 => {
+            let k = rng.random_range(0..lines.len());
+            lines.remove(k);
+        }
+        1 => {
+            let k = rng.random_range(0..lines.len());
+            let l = lines[k].clone();
+            let at = rng.random_range(0..=lines.len());
+            lines.insert(at, l);
+        }
+        2 | 3 => {
+            let joined = lines.join("\n");
+            let nums = numbers(&joined);
+            let Some(&(a, b)) = nums.choose(rng) else {
+                return joined;
+            };
+            let v = VALUES.choose(rng).expect("values");
+            return format!("{}{}{}", &joined[..a], v, &joined[b..]);
+        }
+        4 => {
+            let joined = lines.join("\n");
+            let mut cut = rng.random_range(0..=joined.len());
+            while !joined.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            return joined[..cut].to_string();
+        }
+        5 => {
+            let joined: Vec<char> = lines.join("\n").chars().collect();
+            let mut c = joined;
+            if c.is_empty() {
+                return String::new();
+            }
+            let k = rng.random_range(0..c.len());
+            c[k] = match rng.random_range(0..4) {
+                0 => rng.random_range(b' '..=b'~') as char,
+                1 => '\n',
+                2 => '"',
+                _ => char::from_u32(rng.random_range(0x80..0x3000)).unwrap_or('?'),
+            };
+            return c.into_iter().collect();
+        }
+        6 => {
+            let keyed: Vec<usize> = (0..lines.len())
+                .filter(|&k| lines[k].contains(" = ") && !lines[k].starts_with('#'))
+                .collect();
+            let Some(&k) = keyed.choose(rng) else {
+                return lines.join("\n");
+            };
+            let eq = lines[k].find(" = ").expect("=");
+            let key = KEYS.choose(rng).expect("keys");
+            lines[k] = format!("{key}{}", &lines[k][eq..]);
+        }
+        _ => {
+            // Swap two lines.
+            let a = rng.random_range(0..lines.len());
+            let b = rng.random_range(0..lines.len());
+            lines.swap(a, b);
+        }
+    }
+    lines.join("\n")
+}
+
+/// A short name for the kind of an error.
+fn kind(e: &ScenarioError) -> String {
+    match e {
+        ScenarioError::Io { .. } => "io".into(),
+        ScenarioError::Syntax { message, .. } => {
+            let words: Vec<&str> = message.split_whitespace().take(2).collect();
+            format!("syntax: {}", words.join(" "))
+        }
+        ScenarioError::Invalid { field, .. } => {
+            let mut f = String::new();
+            let mut skip = false;
+            for c in field.chars() {
+                match c {
+                    '[' => skip = true,
+                    ']' => skip = false,
+                    _ if !skip => f.push(c),
+                    _ => {}
+                }
+            }
+            format!("invalid: {f}")
+        }
+    }
+}
+
+#[test]
+fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
+    let text = base();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut outcomes: BTreeMap<String, (usize, String)> = BTreeMap::new();
+    let mut ok = 0;
+    let mut nlps = 0;
+    let mut unlocated = Vec::new();
+    for i in 0..MUTANTS {
+        let mut m = text.clone();
+        for _ in 0..rng.random_range(1..=3) {
+            m = mutate(&m, &mut rng);
+        }
+        let parsed = catch_unwind(AssertUnwindSafe(|| scenario::parse(&m, FILE)));
+        let parsed = parsed.unwrap_or_else(|_| panic!("mutant {i} panicked in parse:\n{m}"));
+        match parsed {
+            Ok(s) => {
+                ok += 1;
+                let p = &s.problem;
+                if p.intervals <= 2_000 {
+                    let built = catch_unwind(AssertUnwindSafe(|| {
+                        let guess = default_guess(p);
+                        Transcription::new(p.clone(), &guess).map(|_| ())
+                    }));
+                    let built = built
+                        .unwrap_or_else(|_| panic!("mutant {i} panicked building its NLP:\n{m}"));
+                    assert!(
+                        built.is_ok(),
+                        "mutant {i} parsed but its NLP failed: {built:?}\n{m}"
+                    );
+                    nlps += 1;
+                }
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                assert!(msg.starts_with(FILE), "mutant {i}: {msg}");
+                assert!(!msg.contains('\n'), "mutant {i}: a one-line message: {msg}");
+                assert!(msg.contains("(fix: "), "mutant {i}: names no fix: {msg}");
+                if e.position().is_none() {
+                    unlocated.push(msg.clone());
+                }
+                let entry = outcomes.entry(kind(&e)).or_insert((0, msg));
+                entry.0 += 1;
+            }
+        }
+    }
+    println!(
+        "{MUTANTS} mutants: {ok} Ok ({nlps} NLPs built), {} errors",
+        MUTANTS - ok
+    );
+    for (k, (n, example)) in &outcomes {
+        println!("  {n:>5}  {k:<40} e.g. {example}");
+    }
+    println!("{} errors without a position", unlocated.len());
+    for m in unlocated.iter().take(10) {
+        println!("  {m}");
+    }
+    assert!(
+        unlocated.is_empty(),
+        "every error names its line and column: {unlocated:#?}"
+    );
+    assert!(ok > 0 && ok < MUTANTS);
+}
