@@ -149,7 +149,12 @@ impl ScenarioError {
             Some(rest[..rest.find('`')?].to_string())
         };
         let fix = if let Some(name) = quoted("missing field ") {
-            field = join(&field, &name);
+            // The span is that of the table that lacks the field.
+            let table = span
+                .as_ref()
+                .map(|s| Locator::recovered(text).path_of_value(s))
+                .unwrap_or_default();
+            field = join(&table, &name);
             format!(
                 "add `{name} = ...` to this table; see scenarios/index_finger.toml for the format"
             )
@@ -222,6 +227,8 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
 pub struct Locator {
     /// (path, key span, value span), outer fields first.
     entries: Vec<(String, Option<Range<usize>>, Range<usize>)>,
+    /// (path, start) of every table with a `[header]` or `[[header]]`.
+    headers: Vec<(String, usize)>,
 }
 
 impl Locator {
@@ -230,6 +237,7 @@ impl Locator {
         let doc = toml::de::DeTable::parse(text).ok()?;
         let mut loc = Self::default();
         loc.table("", doc.get_ref());
+        loc.find_headers(text);
         Some(loc)
     }
 
@@ -238,7 +246,40 @@ impl Locator {
         let (doc, _) = toml::de::DeTable::parse_recoverable(text);
         let mut loc = Self::default();
         loc.table("", doc.get_ref());
+        loc.find_headers(text);
         loc
+    }
+
+    fn find_headers(&mut self, text: &str) {
+        let bytes = text.as_bytes();
+        self.headers = self
+            .entries
+            .iter()
+            .filter(|(_, _, v)| bytes.get(v.start) == Some(&b'['))
+            .filter(|(_, _, v)| {
+                // A table header starts its line; an array value does not.
+                text[..v.start]
+                    .rsplit('\n')
+                    .next()
+                    .is_some_and(|l| l.trim().is_empty())
+                    && text[v.start..].starts_with("[")
+                    && !text[v.start..]
+                        .trim_start_matches('[')
+                        .trim_start()
+                        .starts_with(|c: char| c.is_ascii_digit() || "-+\"'{[".contains(c))
+            })
+            .map(|(p, _, v)| (p.clone(), v.start))
+            .collect();
+    }
+
+    /// The path of the table or value whose span is exactly `span` (the root: empty).
+    pub fn path_of_value(&self, span: &Range<usize>) -> String {
+        self.entries
+            .iter()
+            .rev()
+            .find(|(_, _, v)| v == span)
+            .map(|(p, _, _)| p.clone())
+            .unwrap_or_default()
     }
 
     fn table(&mut self, path: &str, t: &toml::de::DeTable<'_>) {
@@ -286,6 +327,23 @@ impl Locator {
                 }
             }
         }
-        best.map(|(p, _)| p.to_string()).unwrap_or_default()
+        // Between the entries of a [table], the table whose header comes last before.
+        let header = self
+            .headers
+            .iter()
+            .filter(|(_, start)| *start <= offset)
+            .max_by_key(|(_, start)| *start);
+        let best_start = best.and_then(|(p, _)| {
+            self.entries
+                .iter()
+                .find(|(q, _, _)| q == p)
+                .map(|(_, k, v)| k.as_ref().map_or(v.start, |k| k.start))
+        });
+        match (best, header) {
+            (None, Some((h, _))) => h.clone(),
+            (Some(_), Some((h, start))) if best_start.is_some_and(|b| *start > b) => h.clone(),
+            (Some((p, _)), _) => p.to_string(),
+            (None, None) => String::new(),
+        }
     }
 }
