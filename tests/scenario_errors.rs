@@ -466,3 +466,498 @@ fn duplicate_and_reserved_body_names() {
     let t = with(r#"name = "medial""#, r#"name = "base""#);
     invalid(&t, "bodies[1].name", (line, 8), &["reserved name `base`"]);
 }
+
+// ---- the time grid ----
+
+#[test]
+fn too_few_intervals() {
+    for n in ["3", "0"] {
+        let t = with("intervals = 50", &format!("intervals = {n}"));
+        invalid(
+            &t,
+            "time.intervals",
+            at(&t, "intervals", n),
+            &[&format!("N = {n} is too small"), "at least 4"],
+        );
+    }
+}
+
+#[test]
+fn too_many_intervals() {
+    let t = with("intervals = 50", "intervals = 1000000000");
+    invalid(
+        &t,
+        "time.intervals",
+        at(&t, "intervals", "1"),
+        &["too large"],
+    );
+}
+
+#[test]
+fn non_positive_or_non_finite_duration() {
+    for v in ["0.0", "-1.0", "inf", "nan"] {
+        let t = with("duration = 1.0", &format!("duration = {v}"));
+        invalid(
+            &t,
+            "time.duration",
+            at(&t, "duration", v),
+            &["positive finite"],
+        );
+    }
+}
+
+// ---- bounds and the initial configuration ----
+
+#[test]
+fn bounds_with_lower_above_upper() {
+    let t = with("bounds_deg = [0.0, 100.0]", "bounds_deg = [100.0, 0.0]");
+    let msg = invalid(
+        &t,
+        "joints[1].bounds_deg",
+        at(&t, "bounds_deg = [100.0", "["),
+        &["lower 100 > upper 0", "[lower, upper]"],
+    );
+    println!("{msg}");
+}
+
+#[test]
+fn nan_bound() {
+    let t = with("bounds_deg = [0.0, 100.0]", "bounds_deg = [0.0, nan]");
+    invalid(
+        &t,
+        "joints[1].bounds_deg",
+        at(&t, "nan", "["),
+        &["hold nan"],
+    );
+}
+
+#[test]
+fn infinite_bounds_are_fine_but_must_admit_a_value() {
+    let t = with("bounds_deg = [0.0, 100.0]", "bounds_deg = [-inf, inf]");
+    let s = scenario::parse(&t, FILE).expect("an unbounded joint is fine");
+    assert_eq!(
+        s.problem.joint_bounds[1],
+        (f64::NEG_INFINITY, f64::INFINITY)
+    );
+    let t = with("bounds_deg = [0.0, 100.0]", "bounds_deg = [inf, inf]");
+    invalid(
+        &t,
+        "joints[1].bounds_deg",
+        at(&t, "[inf", "["),
+        &["admit no value"],
+    );
+}
+
+#[test]
+fn per_dof_bounds_of_the_wrong_count() {
+    let t = with(
+        "bounds_deg = [0.0, 100.0]",
+        "bounds_deg = [[0.0, 100.0], [0.0, 1.0]]",
+    );
+    invalid(
+        &t,
+        "joints[1].bounds_deg",
+        at(&t, "[[0.0", "["),
+        &["has 2 entries", "1 degree(s) of freedom"],
+    );
+}
+
+#[test]
+fn torque_bounds_with_lower_above_upper() {
+    let t = with("torque_bounds = [-1.0, 1.0]", "torque_bounds = [1.0, -1.0]");
+    invalid(
+        &t,
+        "controls.torque_bounds",
+        at(&t, "torque_bounds", "["),
+        &["lower 1 > upper -1"],
+    );
+    let t = with(
+        "bounds_deg = [0.0, 70.0]",
+        "bounds_deg = [0.0, 70.0]\ntorque_bounds = [2.0, -inf]",
+    );
+    invalid(
+        &t,
+        "joints[2].torque_bounds",
+        at(&t, "torque_bounds = [2.0", "["),
+        &["lower 2 > upper -inf"],
+    );
+}
+
+#[test]
+fn initial_configuration_outside_its_bounds() {
+    let t = with(
+        "bounds_deg = [-45.0, 45.0]",
+        "bounds_deg = [-45.0, 45.0]\ninitial_deg = 50.0",
+    );
+    let msg = invalid(
+        &t,
+        "joints[0].initial_deg",
+        at(&t, "initial_deg", "50.0"),
+        &[
+            "initial angle 50 deg lies outside the bounds [-45, 45] deg",
+            "within `bounds_deg`",
+        ],
+    );
+    println!("{msg}");
+    let t = with(
+        "bounds_deg = [-45.0, 45.0]",
+        "bounds_deg = [-45.0, 45.0]\ninitial_deg = nan",
+    );
+    invalid(
+        &t,
+        "joints[0].initial_deg",
+        at(&t, "initial_deg", "nan"),
+        &["NaN"],
+    );
+}
+
+#[test]
+fn negative_stiffness_and_nan_rest_angle() {
+    let t = with(
+        "bounds_deg = [0.0, 70.0]",
+        "bounds_deg = [0.0, 70.0]\nstiffness = -0.1",
+    );
+    invalid(
+        &t,
+        "joints[2].stiffness",
+        at(&t, "stiffness", "-0.1"),
+        &[">= 0"],
+    );
+    let t = with(
+        "bounds_deg = [0.0, 70.0]",
+        "bounds_deg = [0.0, 70.0]\nrest_deg = inf",
+    );
+    invalid(
+        &t,
+        "joints[2].rest_deg",
+        at(&t, "rest_deg", "inf"),
+        &["finite"],
+    );
+}
+
+// ---- the tree of joints ----
+
+#[test]
+fn joint_naming_a_missing_body() {
+    let t = with(r#"child = "medial""#, r#"child = "middle""#);
+    let msg = invalid(
+        &t,
+        "joints[1].child",
+        at(&t, "middle", "\"middle\""),
+        &[
+            "names the body `middle`, which does not exist",
+            "\"medial\"",
+        ],
+    );
+    println!("{msg}");
+    let t = with(r#"parent = "medial""#, r#"parent = "middle""#);
+    invalid(
+        &t,
+        "joints[2].parent",
+        at(&t, "middle", "\"middle\""),
+        &["`middle`"],
+    );
+}
+
+#[test]
+fn cycle_in_the_tree() {
+    let t = with(r#"parent = "base""#, r#"parent = "distal""#);
+    let msg = invalid(
+        &t,
+        "joints[0].parent",
+        at(&t, r#"parent = "distal""#, "\"distal\""),
+        &["cycle", "end at `base`"],
+    );
+    println!("{msg}");
+}
+
+#[test]
+fn body_that_is_its_own_parent() {
+    let t = with(r#"parent = "medial""#, r#"parent = "distal""#);
+    invalid(
+        &t,
+        "joints[2].parent",
+        at(&t, r#"parent = "distal""#, "\"distal\""),
+        &["cycle"],
+    );
+}
+
+#[test]
+fn body_with_two_joints_and_body_with_none() {
+    let t = with(r#"child = "distal""#, r#"child = "medial""#);
+    let line = base_line(r#"child = "distal""#);
+    invalid(
+        &t,
+        "joints[2].child",
+        (line, 9),
+        &["body `medial` is already the child of joint `pip`"],
+    );
+    // Remove the last joint: the distal phalanx hangs from nothing.
+    let t = BASE.replace(
+        "[[joints]]\nname = \"dip\"\ntype = \"revolute\"\nparent = \"medial\"\nchild = \"distal\"\naxis = [1.0, 0.0, 0.0]\nbounds_deg = [0.0, 70.0]\n",
+        "",
+    );
+    invalid(
+        &t,
+        "bodies[2].name",
+        at(&t, r#"name = "distal""#, "\"distal\""),
+        &["attached by no joint", "child = \"distal\""],
+    );
+}
+
+#[test]
+fn unknown_joint_type_and_duplicate_joint_name() {
+    let t = replace_nth(r#"type = "revolute""#, r#"type = "hinge""#, 1);
+    invalid(
+        &t,
+        "joints[1].type",
+        at(&t, "hinge", "\"hinge\""),
+        &["`hinge`", "revolute"],
+    );
+    let t = with(r#"name = "pip""#, r#"name = "mcp""#);
+    let line = base_line(r#"name = "pip""#);
+    invalid(&t, "joints[1].name", (line, 8), &["`mcp` is used twice"]);
+}
+
+#[test]
+fn zero_and_infinite_axes() {
+    let t = with("axis = [1.0, 0.0, 0.0]", "axis = [0.0, 0.0, 0.0]");
+    invalid(&t, "joints[0].axis", at(&t, "axis", "["), &["nonzero"]);
+    let t = with("axis = [1.0, 0.0, 0.0]", "axis = [inf, 0.0, 0.0]");
+    invalid(&t, "joints[0].axis", at(&t, "axis", "["), &["finite"]);
+}
+
+#[test]
+fn missing_axis_of_a_revolute_joint() {
+    let t = with("axis = [1.0, 0.0, 0.0]", "");
+    invalid(
+        &t,
+        "joints[0].axis",
+        (base_line(r#"name = "mcp""#) - 1, 1),
+        &["needs `axis`", "axis = [x, y, z]"],
+    );
+}
+
+#[test]
+fn non_finite_gravity_and_joint_point() {
+    let t = with("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -inf]");
+    invalid(&t, "gravity", at(&t, "gravity", "["), &["finite"]);
+    let t = with(
+        "bounds_deg = [0.0, 70.0]",
+        "bounds_deg = [0.0, 70.0]\nparent_point = [0.0, nan, 0.0]",
+    );
+    invalid(
+        &t,
+        "joints[2].parent_point",
+        at(&t, "parent_point", "["),
+        &["finite"],
+    );
+}
+
+// ---- the target ----
+
+#[test]
+fn target_farther_than_the_chain_reaches() {
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "position = [0.0, 0.2, 0.04]",
+    );
+    let msg = invalid(
+        &t,
+        "target.position",
+        at(&t, "position", "["),
+        &[
+            "farther than the chain",
+            "at most 0.092200 m",
+            "0.203961 m",
+            "`mcp`",
+        ],
+    );
+    println!("{msg}");
+}
+
+#[test]
+fn target_within_reach_but_not_within_the_joint_bounds() {
+    // Straight down: the MCP joint stops at -45 deg and the others only flex upwards.
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "position = [0.0, 0.0, -0.06]",
+    );
+    let msg = invalid(
+        &t,
+        "target.position",
+        at(&t, "position", "["),
+        &[
+            "cannot be reached within the joint bounds",
+            "inverse kinematics",
+            "0.092200 m",
+            "bounds_deg",
+        ],
+    );
+    println!("{msg}");
+}
+
+#[test]
+fn non_finite_target() {
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "position = [0.0, inf, 0.04]",
+    );
+    invalid(&t, "target.position", at(&t, "position", "["), &["finite"]);
+    let t = with(
+        r#"body = "distal""#,
+        "body = \"distal\"\npoint = [0.0, nan, 0.0]",
+    );
+    invalid(&t, "target.point", at(&t, "point", "["), &["finite"]);
+}
+
+#[test]
+fn target_on_a_missing_body_or_the_base() {
+    let t = with(r#"body = "distal""#, r#"body = "tip""#);
+    invalid(&t, "target.body", at(&t, "tip", "\"tip\""), &["`tip`"]);
+    let t = with(r#"body = "distal""#, r#"body = "base""#);
+    invalid(
+        &t,
+        "target.body",
+        at(&t, r#"body = "base""#, "\"base\""),
+        &["the base"],
+    );
+}
+
+#[test]
+fn configuration_target_outside_the_bounds() {
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "configuration_deg = [0.0, 120.0, 30.0]",
+    )
+    .replace("body = \"distal\"\n", "");
+    let msg = invalid(
+        &t,
+        "target.configuration_deg[1]",
+        at(&t, "configuration_deg", "120.0"),
+        &["`pip` = 120 deg", "[0, 100] deg"],
+    );
+    println!("{msg}");
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "configuration_deg = [0.0, 10.0]",
+    )
+    .replace("body = \"distal\"\n", "");
+    invalid(
+        &t,
+        "target.configuration_deg",
+        at(&t, "configuration_deg", "["),
+        &["has 2 angles"],
+    );
+}
+
+#[test]
+fn target_with_both_or_neither_condition() {
+    let t = with(
+        "position = [0.0, 0.049, 0.04]",
+        "position = [0.0, 0.049, 0.04]\nconfiguration_deg = [0.0, 10.0, 10.0]",
+    );
+    invalid(
+        &t,
+        "target.configuration_deg",
+        at(&t, "configuration_deg", "["),
+        &["both"],
+    );
+    let t = with("position = [0.0, 0.049, 0.04]", "");
+    invalid(&t, "target", at(&t, "[target]", "["), &["neither"]);
+}
+
+// ---- boundary, criterion, solver ----
+
+#[test]
+fn bad_momenta() {
+    let t = with(r#"final_momentum = "rest""#, r#"final_momentum = "still""#);
+    invalid(
+        &t,
+        "boundary.final_momentum",
+        at(&t, "still", "\"still\""),
+        &["`still`", "\"rest\""],
+    );
+    let t = with(
+        r#"final_momentum = "rest""#,
+        "final_momentum = [0.0, nan, 0.0]",
+    );
+    invalid(
+        &t,
+        "boundary.final_momentum[1]",
+        at(&t, "final_momentum", "nan"),
+        &["NaN"],
+    );
+    let t = with(r#"final_momentum = "rest""#, "final_momentum = [0.0]");
+    invalid(
+        &t,
+        "boundary.final_momentum",
+        at(&t, "final_momentum", "["),
+        &["has 1 entries"],
+    );
+}
+
+#[test]
+fn unknown_criterion_and_zero_weights() {
+    let t = with(r#"name = "min_effort""#, r#"name = "min_effrot""#);
+    invalid(
+        &t,
+        "criterion.name",
+        at(&t, "min_effrot", "\""),
+        &["`min_effrot`", "min_jerk"],
+    );
+    let t = with(
+        r#"name = "min_effort""#,
+        "terms = [{ name = \"min_effort\", weight = 0.0 }, { name = \"min_jerk\", weight = 0.0 }]",
+    );
+    invalid(
+        &t,
+        "criterion.terms",
+        at(&t, "terms", "["),
+        &["every weight is zero"],
+    );
+    let t = with(
+        r#"name = "min_effort""#,
+        "terms = [{ name = \"min_effort\", weight = -1.0 }]",
+    );
+    invalid(
+        &t,
+        "criterion.terms[0].weight",
+        at(&t, "terms", "-1.0"),
+        &["got -1"],
+    );
+}
+
+#[test]
+fn bad_solver_settings() {
+    for v in ["nan", "-1e-8", "0.0"] {
+        let t = with("tol = 1e-8", &format!("tol = {v}"));
+        invalid(&t, "solver.tol", at(&t, "tol", v), &["positive finite"]);
+    }
+    let t = with("starts = 8", "starts = 0");
+    invalid(&t, "solver.starts", at(&t, "starts", "0"), &["1..10000"]);
+    let t = with("starts = 8", "starts = 8\noptions = { mu_init = nan }");
+    invalid(
+        &t,
+        "solver.options.mu_init",
+        at(&t, "mu_init", "nan"),
+        &["finite"],
+    );
+}
+
+// ---- positions without the text ----
+
+#[test]
+fn convert_without_the_text_names_file_and_field() {
+    let t = with("intervals = 50", "intervals = 2");
+    let spec: dmocc::scenario::ScenarioFile = toml::from_str(&t).unwrap();
+    let e = scenario::convert(spec, FILE).unwrap_err();
+    assert_eq!(e.position(), None);
+    assert!(
+        e.to_string()
+            .starts_with("scenarios/x.toml: field `time.intervals`: N = 2"),
+        "{e}"
+    );
+    let e = e.located(&t);
+    assert_eq!(e.position(), Some(at(&t, "intervals", "2")));
+}

@@ -580,7 +580,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                         "target.position",
                         format!(
                             "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m (the sum of the distances from the base joint along the chain to the target point)",
-                            num(dist),
+                            if dist < 1e6 { format!("{dist:.6}") } else { num(dist) },
                             spec.bodies[k].name
                         ),
                         fix,
