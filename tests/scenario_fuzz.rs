@@ -52,6 +52,51 @@ const VALUES: &[&str] = &[
     "1_000",
 ];
 
+/// Replacement values for a string.
+const STRINGS: &[&str] = &[
+    "\"revolute\"",
+    "\"universal\"",
+    "\"spherical\"",
+    "\"fixed\"",
+    "\"cylinder\"",
+    "\"cone\"",
+    "\"box\"",
+    "\"sphere\"",
+    "\"given\"",
+    "\"base\"",
+    "\"proximal\"",
+    "\"medial\"",
+    "\"distal\"",
+    "\"rest\"",
+    "\"free\"",
+    "\"min_jerk\"",
+    "\"min_kinetic_energy\"",
+    "\"min_torque_change\"",
+    "\"min_angular_jerk\"",
+    "\"min_jerk_interior\"",
+    "\"\"",
+    "1.0",
+    "[1.0, 2.0, 3.0]",
+];
+
+/// Lines to insert (optional fields, some of them wrong).
+const EXTRA: &[&str] = &[
+    "initial_free = true", "stiffness = 0.5", "damping = 0.01", "rest_deg = 10.0",
+    "second_axis = [0.0, 0.0, 1.0]", "second_axis = [1.0, 0.0, 0.0]", "initial_deg = 10.0",
+    "initial_deg = [10.0, 5.0]", "bounds_deg = [[-10.0, 10.0], [-5.0, 5.0]]",
+    "torque_bounds = [-inf, inf]", "mass = 0.01", "apex_first = true",
+    "point = [0.0, 1e300, 0.0]", "point = [0.0, 0.01, 0.0]", "parent_point = [0.0, 0.05, 0.0]",
+    "child_point = [0.0, -1e-3, 0.0]", "configuration_deg = [0.0, 10.0, 10.0]",
+    "dof_names = [\"a\", \"b\"]", "jerk_body = \"medial\"", "print_level = 0",
+    "seed = 3", "options = { mu_init = 0.1 }", "options = { linear_solver = \"mumps\" }",
+    "initial_momentum = [0.0, 0.0, 0.0]", "final_momentum = \"free\"",
+    "terms = [{ name = \"min_effort\", weight = 1.0 }, { name = \"min_jerk\" }]",
+    "shape = { type = \"sphere\", radius = 0.01 }",
+    "shape = { type = \"box\", size = [0.01, 0.02, 0.01] }",
+    "shape = { type = \"given\", centre_of_mass = [0.0, 0.01, 0.0], inertia = [[1e-7, 0.0, 0.0], [0.0, 1e-7, 0.0], [0.0, 0.0, 1e-7]] }",
+    "gravity = [0.0, 0.0, 0.0]", "[[bodies]]", "[[joints]]", "[target]", "[boundary]",
+];
+
 /// Key names to rename to.
 const KEYS: &[&str] = &[
     "name",
@@ -112,7 +157,24 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> String {
     if lines.is_empty() {
         return text.to_string();
     }
-    match rng.random_range(0..8) {
+    match rng.random_range(0..11) {
+        8 => {
+            // Swap a string value for another.
+            let joined = lines.join("\n");
+            let quotes: Vec<usize> = joined.match_indices(" = \"").map(|(i, _)| i + 3).collect();
+            let Some(&a) = quotes.choose(rng) else {
+                return joined;
+            };
+            let Some(len) = joined[a + 1..].find('"') else {
+                return joined;
+            };
+            let v = STRINGS.choose(rng).expect("strings");
+            return format!("{}{}{}", &joined[..a], v, &joined[a + len + 2..]);
+        }
+        9 | 10 => {
+            let at = rng.random_range(0..=lines.len());
+            lines.insert(at, EXTRA.choose(rng).expect("extra").to_string());
+        }
         0 => {
             let k = rng.random_range(0..lines.len());
             lines.remove(k);
