@@ -12,8 +12,16 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// How many mutants the test feeds the parser.
+/// How many mutants the test feeds the parser (the environment variable
+/// `SCENARIO_FUZZ_MUTANTS` overrides it, `SCENARIO_FUZZ_SEED` the seed 8, for longer hunts).
 const MUTANTS: usize = 5_000;
+
+fn env_or(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
 
 const FILE: &str = "fuzz.toml";
 
@@ -265,12 +273,13 @@ fn kind(e: &ScenarioError) -> String {
 #[test]
 fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
     let text = base();
-    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mutants = env_or("SCENARIO_FUZZ_MUTANTS", MUTANTS as u64) as usize;
+    let mut rng = ChaCha8Rng::seed_from_u64(env_or("SCENARIO_FUZZ_SEED", 8));
     let mut outcomes: BTreeMap<String, (usize, String)> = BTreeMap::new();
     let mut ok = 0;
     let mut nlps = 0;
     let mut unlocated = Vec::new();
-    for i in 0..MUTANTS {
+    for i in 0..mutants {
         let mut m = text.clone();
         for _ in 0..rng.random_range(1..=3) {
             m = mutate(&m, &mut rng);
@@ -309,8 +318,8 @@ fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
         }
     }
     println!(
-        "{MUTANTS} mutants: {ok} Ok ({nlps} NLPs built), {} errors",
-        MUTANTS - ok
+        "{mutants} mutants: {ok} Ok ({nlps} NLPs built), {} errors",
+        mutants - ok
     );
     for (k, (n, example)) in &outcomes {
         println!("  {n:>5}  {k:<40} e.g. {example}");
@@ -323,5 +332,5 @@ fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
         unlocated.is_empty(),
         "every error names its line and column: {unlocated:#?}"
     );
-    assert!(ok > 0 && ok < MUTANTS);
+    assert!(ok > 0 && ok < mutants);
 }

@@ -323,7 +323,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                 return Err(ctx.err(
                     f("dof_names"),
                     format!(
-                        "has {} names, the joint has {dofs} degrees of freedom",
+                        "has {} names, the joint has {dofs} degree(s) of freedom",
                         n.len()
                     ),
                     format!("give {dofs} names"),
