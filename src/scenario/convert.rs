@@ -816,7 +816,7 @@ impl Reachability {
 /// the middle of the bounds; the closer result counts. Problems without a point target
 /// are reachable.
 pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
-    let Target::Point { point, .. } = &problem.target else {
+    if !matches!(problem.target, Target::Point { .. }) {
         let (posture, _) = inverse_kinematics(problem, &problem.initial.u);
         return Reachability {
             posture,
@@ -824,8 +824,7 @@ pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
             tolerance: 0.0,
             reachable: true,
         };
-    };
-    let _ = point;
+    }
     let mid: Vec<f64> = problem
         .joint_bounds
         .iter()
@@ -839,7 +838,7 @@ pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
         })
         .collect();
     let mut best = inverse_kinematics(problem, &problem.initial.u);
-    if !(best.1 <= REACH_TOLERANCE) {
+    if best.1.is_nan() || best.1 > REACH_TOLERANCE {
         let other = inverse_kinematics(problem, &mid);
         if other.1 < best.1 || best.1.is_nan() {
             best = other;
