@@ -26,7 +26,7 @@ fn env_or(name: &str, default: u64) -> u64 {
 const FILE: &str = "fuzz.toml";
 
 fn base() -> String {
-    std::fs::read_to_string("scenarios/index_finger.toml").expect("the index finger scenario")
+    include_str!("../scenarios/index_finger.toml").to_string()
 }
 
 /// Replacement values for a number.
@@ -333,4 +333,116 @@ fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
         "every error names its line and column: {unlocated:#?}"
     );
     assert!(ok > 0 && ok < mutants);
+}
+
+mod properties {
+    //! Properties of single numbers: any f64 in a field is accepted exactly when it makes
+    //! sense, and otherwise rejected at that field.
+    use dmocc::scenario;
+    use proptest::prelude::*;
+
+    fn text_with(old: &str, new: &str) -> String {
+        let t = super::base();
+        assert!(t.contains(old), "{old}");
+        t.replacen(old, new, 1)
+    }
+
+    /// A TOML float literal for any f64 (nan and inf included).
+    fn literal(x: f64) -> String {
+        if x.is_nan() {
+            "nan".into()
+        } else if x.is_infinite() {
+            if x > 0.0 { "inf" } else { "-inf" }.into()
+        } else {
+            format!("{x:e}")
+        }
+    }
+
+    fn any_number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            Just(0.0),
+            Just(-0.0),
+            -1e3..1e3f64,
+            -1e-2..1e-2f64,
+            any::<f64>(),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        #[test]
+        fn radius_is_accepted_iff_positive_and_finite(x in any_number()) {
+            let t = text_with("radius = 0.0090", &format!("radius = {}", literal(x)));
+            match scenario::parse(&t, "p.toml") {
+                Ok(_) => prop_assert!(x.is_finite() && x > 0.0),
+                Err(e) => {
+                    let field_ok = e.field() == "bodies[1].shape.radius"
+                        || e.field() == "bodies[1].shape"
+                        || e.field() == "target.position";
+                    prop_assert!(field_ok, "{}", e);
+                    prop_assert!(e.position().is_some(), "{}", e);
+                    if !(x.is_finite() && x > 0.0) {
+                        prop_assert_eq!(e.field(), "bodies[1].shape.radius");
+                    }
+                }
+            }
+        }
+
+        #[test]
+        fn duration_is_accepted_iff_positive_and_finite(x in any_number()) {
+            let t = text_with("duration = 1.0", &format!("duration = {}", literal(x)));
+            match scenario::parse(&t, "p.toml") {
+                Ok(s) => {
+                    prop_assert!(x.is_finite() && x > 0.0);
+                    prop_assert_eq!(s.problem.duration, x);
+                }
+                Err(e) => {
+                    prop_assert!(!(x.is_finite() && x > 0.0), "{}", e);
+                    prop_assert_eq!(e.field(), "time.duration");
+                }
+            }
+        }
+
+        #[test]
+        fn bounds_are_accepted_iff_ordered_and_not_nan(
+            lo in any_number(),
+            hi in any_number(),
+        ) {
+            let t = text_with(
+                "bounds_deg = [0.0, 100.0]",
+                &format!("bounds_deg = [{}, {}]", literal(lo), literal(hi)),
+            );
+            let sane = !lo.is_nan() && !hi.is_nan() && lo <= hi
+                && lo != f64::INFINITY && hi != f64::NEG_INFINITY;
+            match scenario::parse(&t, "p.toml") {
+                Ok(_) => prop_assert!(sane && lo <= 0.0 && 0.0 <= hi),
+                Err(e) => {
+                    if !sane {
+                        prop_assert_eq!(e.field(), "joints[1].bounds_deg", "{}", e);
+                    } else {
+                        // Ordered bounds can still exclude the initial angle 0 or make the
+                        // target unreachable.
+                        let f = e.field();
+                        prop_assert!(f == "joints[1].initial_deg" || f == "target.position", "{}", e);
+                    }
+                }
+            }
+        }
+
+        #[test]
+        fn intervals_are_accepted_iff_4_to_a_million(n in prop_oneof![0i64..10, any::<i64>()]) {
+            let t = text_with("intervals = 50", &format!("intervals = {n}"));
+            match scenario::parse(&t, "p.toml") {
+                Ok(s) => prop_assert!((4..=1_000_000).contains(&n) && s.problem.intervals as i64 == n),
+                Err(e) => {
+                    prop_assert!(!(4..=1_000_000).contains(&n), "{}", e);
+                    prop_assert_eq!(e.field(), "time.intervals");
+                }
+            }
+        }
+    }
 }
