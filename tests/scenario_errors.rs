@@ -961,3 +961,23 @@ fn convert_without_the_text_names_file_and_field() {
     let e = e.located(&t);
     assert_eq!(e.position(), Some(at(&t, "intervals", "2")));
 }
+
+#[test]
+fn empty_names_and_repeated_angle_names() {
+    let line = base_line(r#"name = "medial""#);
+    let t = with(r#"name = "medial""#, r#"name = """#);
+    invalid(&t, "bodies[1].name", (line, 8), &["empty"]);
+    let line = base_line(r#"name = "dip""#);
+    let t = with(r#"name = "dip""#, r#"name = " ""#);
+    invalid(&t, "joints[2].name", (line, 8), &["empty"]);
+    let t = with(
+        "bounds_deg = [0.0, 70.0]",
+        "bounds_deg = [0.0, 70.0]\ndof_names = [\"pip\"]",
+    );
+    invalid(
+        &t,
+        "joints[2].dof_names[0]",
+        at(&t, "dof_names", "\"pip\""),
+        &["`pip` is empty or used twice"],
+    );
+}

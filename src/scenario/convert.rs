@@ -221,6 +221,13 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     let mut bodies = Vec::new();
     let mut ends = Vec::new();
     for (k, b) in spec.bodies.iter().enumerate() {
+        if b.name.trim().is_empty() {
+            return Err(ctx.err(
+                format!("bodies[{k}].name"),
+                "the name is empty",
+                "give every body a name",
+            ));
+        }
         if spec.bodies[..k].iter().any(|o| o.name == b.name) || b.name == "base" {
             return Err(ctx.err(
                 format!("bodies[{k}].name"),
@@ -257,6 +264,9 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     let mut joint_bounds_deg = Vec::new();
     for (j, js) in spec.joints.iter().enumerate() {
         let f = |s: &str| format!("joints[{j}].{s}");
+        if js.name.trim().is_empty() {
+            return Err(ctx.err(f("name"), "the name is empty", "give every joint a name"));
+        }
         if spec.joints[..j].iter().any(|o| o.name == js.name) {
             return Err(ctx.err(
                 f("name"),
@@ -332,7 +342,21 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             None if dofs == 1 => vec![js.name.clone()],
             None => (1..=dofs).map(|i| format!("{}_{i}", js.name)).collect(),
         };
-        dof_names.extend(names);
+        for (i, n) in names.iter().enumerate() {
+            let field = if js.dof_names.is_some() {
+                f(&format!("dof_names[{i}]"))
+            } else {
+                f("name")
+            };
+            if n.trim().is_empty() || dof_names.contains(n) {
+                return Err(ctx.err(
+                    field,
+                    format!("the angle name `{n}` is empty or used twice"),
+                    "give every degree of freedom its own name (`dof_names`)",
+                ));
+            }
+            dof_names.push(n.clone());
+        }
         let inf = f64::INFINITY;
         let bounds = per_dof(&ctx, f("bounds_deg"), &js.bounds_deg, dofs, [-inf, inf])?;
         let default_torque = spec.controls.torque_bounds.unwrap_or([-inf, inf]);
