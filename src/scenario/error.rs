@@ -251,23 +251,25 @@ impl Locator {
     }
 
     fn find_headers(&mut self, text: &str) {
-        let bytes = text.as_bytes();
+        // A `[header]` starts its line, and what follows the brackets is a key (an array
+        // value on its own line starts with a number, string, table or array).
+        let is_header = |start: usize| {
+            let (Some(before), Some(after)) = (text.get(..start), text.get(start..)) else {
+                return false;
+            };
+            let line_start = before
+                .rsplit('\n')
+                .next()
+                .is_some_and(|l| l.trim().is_empty());
+            let rest = after.trim_start_matches('[').trim_start();
+            line_start
+                && after.starts_with('[')
+                && !rest.starts_with(|c: char| c.is_ascii_digit() || "-+\"'{[]".contains(c))
+        };
         self.headers = self
             .entries
             .iter()
-            .filter(|(_, _, v)| bytes.get(v.start) == Some(&b'['))
-            .filter(|(_, _, v)| {
-                // A table header starts its line; an array value does not.
-                text[..v.start]
-                    .rsplit('\n')
-                    .next()
-                    .is_some_and(|l| l.trim().is_empty())
-                    && text[v.start..].starts_with("[")
-                    && !text[v.start..]
-                        .trim_start_matches('[')
-                        .trim_start()
-                        .starts_with(|c: char| c.is_ascii_digit() || "-+\"'{[".contains(c))
-            })
+            .filter(|(_, _, v)| is_header(v.start))
             .map(|(p, _, v)| (p.clone(), v.start))
             .collect();
     }
