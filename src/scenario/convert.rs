@@ -46,13 +46,7 @@ impl Ctx<'_> {
         message: impl std::fmt::Display,
         fix: impl std::fmt::Display,
     ) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.to_string(),
-            field: field.into(),
-            message: format!("{message} (fix: {fix})"),
-            line: 0,
-            column: 0,
-        }
+        ScenarioError::invalid(self.file, field, format!("{message} (fix: {fix})"))
     }
 
     fn positive(&self, field: String, v: f64) -> Result<f64, ScenarioError> {

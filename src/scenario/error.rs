@@ -86,6 +86,22 @@ impl fmt::Display for ScenarioError {
 }
 
 impl ScenarioError {
+    /// An [`ScenarioError::Invalid`] error without a position (fill it in with
+    /// [`ScenarioError::located`]); `message` should end with `(fix: ...)`.
+    pub fn invalid(
+        file: impl Into<String>,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            file: file.into(),
+            field: field.into(),
+            message: message.into(),
+            line: 0,
+            column: 0,
+        }
+    }
+
     /// The field path the error is about (empty for I/O and malformed TOML).
     pub fn field(&self) -> &str {
         match self {
