@@ -981,3 +981,24 @@ fn empty_names_and_repeated_angle_names() {
         &["`pip` is empty or used twice"],
     );
 }
+
+#[test]
+fn universal_joint_axes_not_orthogonal() {
+    let t = with(
+        r#"parent = "base""#,
+        "parent = \"base\"\nsecond_axis = [1.0, 0.0, 0.0]",
+    )
+    .replacen(r#"type = "revolute""#, r#"type = "universal""#, 1);
+    invalid(
+        &t,
+        "joints[0].second_axis",
+        at(&t, "second_axis", "["),
+        &["must be orthogonal"],
+    );
+    let t = t.replace(
+        "second_axis = [1.0, 0.0, 0.0]",
+        "second_axis = [0.0, 0.0, 1.0]",
+    );
+    let s = scenario::parse(&t, FILE).expect("orthogonal axes are fine");
+    assert_eq!(s.dof_names, ["mcp_1", "mcp_2", "pip", "dip"]);
+}
