@@ -131,7 +131,7 @@ pub fn run(a: CheckArgs) -> u8 {
     }
 }
 
-/// A joint's type and axes, e.g. `revolute about [1, 0, 0]`.
+/// A joint's type and axes, e.g. `revolute about \[1, 0, 0\]`.
 fn kind(k: &JointKind) -> String {
     let v = |a: &nalgebra::Vector3<f64>| format!("[{}, {}, {}]", a[0], a[1], a[2]);
     match k {

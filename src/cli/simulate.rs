@@ -13,7 +13,7 @@ pub struct SimulateArgs {
     /// The scenario file (TOML): system, time grid, u_0 and pi_0.
     scenario: PathBuf,
     /// The torques: a solution.json (its `tau`), or a CSV with one row of joint torques
-    /// [N m] per interval (a header line is allowed).
+    /// \[N m\] per interval (a header line is allowed).
     #[arg(long)]
     torques: PathBuf,
     /// Output folder (default out/<scenario name>/simulation).

@@ -25,8 +25,8 @@ pub struct SweepArgs {
     scenario: PathBuf,
     /// A parameter and its values: PATH=A:B:K (K evenly spaced values from A to B
     /// inclusive) or PATH=V1,V2,... Repeat for a grid (the Cartesian product; the first
-    /// --vary varies slowest). PATH is a scenario path such as target.position[2],
-    /// time.duration, joints[1].bounds_deg[1], bodies[0].shape.radius, solver.starts;
+    /// --vary varies slowest). PATH is a scenario path such as target.position\[2\],
+    /// time.duration, joints\[1\].bounds_deg\[1\], bodies\[0\].shape.radius, solver.starts;
     /// aliases: T, N, target.x, target.y, target.z.
     #[arg(long, value_name = "PATH=VALUES", required = true)]
     vary: Vec<String>,
@@ -53,7 +53,7 @@ struct Axis {
     name: String,
     /// Its values.
     values: Vec<Value>,
-    /// The values' coordinates in [0, 1] for the nearest-neighbour warm start.
+    /// The values' coordinates in \[0, 1\] for the nearest-neighbour warm start.
     coords: Vec<f64>,
 }
 

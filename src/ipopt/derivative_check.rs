@@ -294,7 +294,7 @@ fn evaluate<P: Problem + ?Sized>(
     Ok(Eval { f, grad, g, jac })
 }
 
-/// Groups triplet values by column, summing duplicates: `cols[j]` = [(row, value)].
+/// Groups triplet values by column, summing duplicates: `cols\[j\]` = \[(row, value)\].
 fn by_column(structure: &[(usize, usize)], values: &[f64], n: usize) -> Vec<Vec<(usize, f64)>> {
     let mut sums: HashMap<(usize, usize), f64> = HashMap::with_capacity(structure.len());
     for (&rc, &v) in structure.iter().zip(values) {

@@ -18,11 +18,11 @@ pub struct RigidBody {
     pub name: String,
     /// Shape, where the body was made from one (for drawing and reach).
     pub shape: Option<Shape>,
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     pub mass: f64,
-    /// Principal values (E_1, E_2, E_3) of the Euler tensor [kg m^2].
+    /// Principal values (E_1, E_2, E_3) of the Euler tensor \[kg m^2\].
     pub euler: Vector3<f64>,
-    /// Centre of mass in the geometry frame [m].
+    /// Centre of mass in the geometry frame \[m\].
     pub centre_of_mass: Vector3<f64>,
     /// Principal axes (columns) in the geometry frame: d_I = R e'_I with e'_I the
     /// columns of this matrix and R the rotation of the geometry frame.

@@ -1,7 +1,7 @@
 //! A point fixed on a body (a fingertip, a hand) and its exact derivatives.
 //!
 //! The position x = phi_k + X_I d_I^k is linear in q, so with q = F(u):
-//! dx/du = C DF(u) and d^2 (w . x)/du^2 = D^2F(u)[C^T w], with C the 3 x n selection.
+//! dx/du = C DF(u) and d^2 (w . x)/du^2 = D^2F(u)\[C^T w\], with C the 3 x n selection.
 use super::body::BODY_COORDINATES;
 use super::kinematics::body_point;
 use super::nodal::NodalKinematics;
@@ -26,7 +26,7 @@ impl BodyPoint {
         }
     }
 
-    /// Position x(q) [m].
+    /// Position x(q) \[m\].
     pub fn position(&self, q: &[f64]) -> Vector3<f64> {
         body_point(q, self.body, &self.coordinates)
     }
@@ -57,7 +57,7 @@ impl BodyPoint {
         })
     }
 
-    /// d^2 (w . x)/du^2 = D^2F(u)[C^T w] (d x d).
+    /// d^2 (w . x)/du^2 = D^2F(u)\[C^T w\] (d x d).
     pub fn hessian_contracted(&self, node: &NodalKinematics, w: &Vector3<f64>) -> DMatrix<f64> {
         node.hessian_contracted(&self.transpose_times(node.q.len(), w))
     }

@@ -37,7 +37,7 @@ pub struct SystemBuilder {
 }
 
 impl SystemBuilder {
-    /// An empty system under uniform gravity g [m/s^2].
+    /// An empty system under uniform gravity g \[m/s^2\].
     pub fn new(gravity: [f64; 3]) -> Self {
         SystemBuilder {
             gravity: Vector3::from(gravity),

@@ -1,6 +1,6 @@
 //! The midpoint discrete Lagrangian in the redundant coordinates.
 //!
-//! L_d(q_a, q_b) = dt [ 1/2 ((q_b - q_a)/dt)^T M ((q_b - q_a)/dt) - V((q_a + q_b)/2) ],
+//! L_d(q_a, q_b) = dt \[ 1/2 ((q_b - q_a)/dt)^T M ((q_b - q_a)/dt) - V((q_a + q_b)/2) \],
 //! with the constant director mass matrix M and the gravitational potential V (linear in
 //! q, so that grad V is constant).
 use super::system::MultibodySystem;
@@ -13,7 +13,7 @@ pub struct MidpointLagrangian {
     pub mass: DVector<f64>,
     /// The constant gradient of V.
     pub potential_gradient: DVector<f64>,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
 }
 

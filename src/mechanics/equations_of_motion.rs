@@ -2,14 +2,14 @@
 //! exact first and second derivatives with respect to the local variables.
 //!
 //! With q_n = F(u_n), P_n = DF(u_n), the midpoint L_d and joint torques tau_n constant on
-//! [t_n, t_{n+1}] (their discrete forces f^-_n = f^+_n = dt/2 tau_n in the generalised
+//! \[t_n, t_{n+1}\] (their discrete forces f^-_n = f^+_n = dt/2 tau_n in the generalised
 //! coordinates), the quantities of DMOCC are all of the form
 //!
 //!   e_n = P_n^T ( sum_z alpha_z M q_{n+z} + beta grad V ) + spring, damper and torque
 //!   terms linear in u and tau,
 //!
 //! namely (the paper's eq. 5 and the forced discrete Legendre transforms)
-//! - DEL:  P_n^T [D2 L_d(q_{n-1}, q_n) + D1 L_d(q_n, q_{n+1})] + dt/2 (tau_{n-1} + tau_n) = 0,
+//! - DEL:  P_n^T \[D2 L_d(q_{n-1}, q_n) + D1 L_d(q_n, q_{n+1})\] + dt/2 (tau_{n-1} + tau_n) = 0,
 //! - right momentum  pi_n = P_n^T D2 L_d(q_{n-1}, q_n) + dt/2 tau_{n-1},
 //! - left momentum   pi_n = - P_n^T D1 L_d(q_n, q_{n+1}) - dt/2 tau_n.
 //!
@@ -40,7 +40,7 @@ pub struct ReducedTerm {
 
 impl ReducedTerm {
     /// The reduced DEL at an interior node n:
-    /// P_n^T [ -M (q_{n+1} - 2 q_n + q_{n-1})/dt - dt grad V ]
+    /// P_n^T \[ -M (q_{n+1} - 2 q_n + q_{n-1})/dt - dt grad V \]
     /// - dt/2 K ((u_{n-1} + 2 u_n + u_{n+1})/2 - 2 u_r) - C (u_{n+1} - u_{n-1})/2
     /// + dt/2 (tau_{n-1} + tau_n).
     pub fn discrete_euler_lagrange(dt: f64) -> Self {
@@ -55,7 +55,7 @@ impl ReducedTerm {
     }
 
     /// The right discrete momentum at node n >= 1:
-    /// pi_n = P_n^T [ M (q_n - q_{n-1})/dt - dt/2 grad V ] - dt/2 K((u_{n-1} + u_n)/2 - u_r)
+    /// pi_n = P_n^T \[ M (q_n - q_{n-1})/dt - dt/2 grad V \] - dt/2 K((u_{n-1} + u_n)/2 - u_r)
     /// - C (u_n - u_{n-1})/2 + dt/2 tau_{n-1}.
     pub fn right_momentum(dt: f64) -> Self {
         ReducedTerm {
@@ -69,7 +69,7 @@ impl ReducedTerm {
     }
 
     /// The left discrete momentum at node n <= N-1:
-    /// pi_n = P_n^T [ M (q_{n+1} - q_n)/dt + dt/2 grad V ] + dt/2 K((u_n + u_{n+1})/2 - u_r)
+    /// pi_n = P_n^T \[ M (q_{n+1} - q_n)/dt + dt/2 grad V \] + dt/2 K((u_n + u_{n+1})/2 - u_r)
     /// + C (u_{n+1} - u_n)/2 - dt/2 tau_n.
     pub fn left_momentum(dt: f64) -> Self {
         ReducedTerm {
@@ -206,7 +206,7 @@ impl ReducedDynamics {
 
     /// e_n and its derivatives with respect to u_{n+z} and tau_{n+z}.
     ///
-    /// de/du_n = D^2F_n[y] + alpha_0 P_n^T M P_n (+ kappa_0 K + c_0 C),
+    /// de/du_n = D^2F_n\[y\] + alpha_0 P_n^T M P_n (+ kappa_0 K + c_0 C),
     /// de/du_{n+z} = alpha_z P_n^T M P_{n+z} (+ kappa_z K + c_z C), de/dtau_{n+z} = b_z I.
     pub fn evaluate(&self, term: &ReducedTerm, at: &Neighbourhood) -> TermDerivatives {
         let own = at.node(0);
@@ -250,9 +250,9 @@ impl ReducedDynamics {
     /// The Hessian of mu . e_n with respect to (u_{n+z1}, u_{n+z2}), as blocks
     /// ((z1, z2), d x d) with z1 <= z2 (the block (z2, z1) is the transpose). With
     /// s = P_n mu, Ds = D(P_n mu) and y as in [`ReducedDynamics::evaluate`]:
-    /// - (0, 0): D^3F_n[mu][y] + alpha_0 (Ds^T M P_n + P_n^T M Ds) + alpha_0 D^2F_n[M s];
+    /// - (0, 0): D^3F_n\[mu\]\[y\] + alpha_0 (Ds^T M P_n + P_n^T M Ds) + alpha_0 D^2F_n\[M s\];
     /// - (0, z) and (z, 0): alpha_z Ds^T M P_{n+z};
-    /// - (z, z): alpha_z D^2F_{n+z}[M s]; other blocks vanish (the spring, damper and
+    /// - (z, z): alpha_z D^2F_{n+z}\[M s\]; other blocks vanish (the spring, damper and
     ///   torque terms are linear).
     pub fn hessian(
         &self,

@@ -55,8 +55,8 @@ pub struct Joint {
     pub parent: Option<usize>,
     /// Index of the child body.
     pub child: usize,
-    /// Joint point on the parent (parent geometry frame; world frame for the base) [m].
+    /// Joint point on the parent (parent geometry frame; world frame for the base) \[m\].
     pub parent_point: Vector3<f64>,
-    /// Joint point on the child (child geometry frame) [m].
+    /// Joint point on the child (child geometry frame) \[m\].
     pub child_point: Vector3<f64>,
 }

@@ -6,7 +6,7 @@
 //! then second), three per spherical joint (a rotation vector, the exponential map), none
 //! for a fixed joint. The geometry frame of a child is rotated against its parent's by
 //! R_rel(u): Rot(a, u) for a revolute joint, Rot(a_1, u_1) Rot(a_2, u_2) for a universal
-//! joint, exp([theta]x) for a spherical one. F fulfils g(F(u)) = 0 identically, and
+//! joint, exp(\[theta\]x) for a spherical one. F fulfils g(F(u)) = 0 identically, and
 //! DF(u) is a null space matrix of G(F(u)).
 use super::body::BODY_COORDINATES;
 use super::joint::JointKind;
@@ -14,14 +14,14 @@ use super::scalar::{constant, Real};
 use super::system::MultibodySystem;
 use nalgebra::{Matrix3, Vector3};
 
-/// Rot(a, t) = I + sin t [a]x + (1 - cos t) [a]x^2 for a unit axis a.
+/// Rot(a, t) = I + sin t \[a\]x + (1 - cos t) \[a\]x^2 for a unit axis a.
 pub fn axis_rotation<T: Real>(axis: &Vector3<f64>, angle: T) -> Matrix3<T> {
     let (s, c) = (angle.sin(), angle.cos());
     let k = cross_matrix(&axis.map(constant::<T>));
     Matrix3::identity() + k * s + (k * k) * (T::one() - c)
 }
 
-/// exp([theta]x) = I + a(s) [theta]x + b(s) [theta]x^2, s = |theta|^2, with
+/// exp(\[theta\]x) = I + a(s) \[theta\]x + b(s) \[theta\]x^2, s = |theta|^2, with
 /// a = sin|theta|/|theta| and b = (1 - cos|theta|)/|theta|^2 (series near 0, so that dual
 /// numbers stay exact at theta = 0).
 pub fn rotation_vector<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
@@ -42,13 +42,13 @@ pub fn rotation_vector<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
     Matrix3::identity() + k * a + (k * k) * b
 }
 
-/// The cross-product matrix [a]x with [a]x b = a x b.
+/// The cross-product matrix \[a\]x with \[a\]x b = a x b.
 pub fn cross_matrix<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
     Matrix3::new(z, -a[2], a[1], a[2], z, -a[0], -a[1], a[0], z)
 }
 
-/// The slice q[12k + 3i .. 12k + 3i + 3] as a vector: phi_k (i = 0) or d_i of body k.
+/// The slice q\[12k + 3i .. 12k + 3i + 3\] as a vector: phi_k (i = 0) or d_i of body k.
 #[inline]
 pub fn body_vector<T: Real>(q: &[T], k: usize, i: usize) -> Vector3<T> {
     let o = BODY_COORDINATES * k + 3 * i;
@@ -73,7 +73,7 @@ pub fn body_direction<T: Real>(q: &[T], k: usize, a: &Vector3<f64>) -> Vector3<T
     v
 }
 
-/// The rotation R_k of body k's geometry frame, from its directors: R_k = [d_1 d_2 d_3] A_k^T.
+/// The rotation R_k of body k's geometry frame, from its directors: R_k = \[d_1 d_2 d_3\] A_k^T.
 pub fn geometry_rotation(system: &MultibodySystem, q: &[f64], k: usize) -> Matrix3<f64> {
     let d = Matrix3::from_columns(&[
         body_vector(q, k, 1),
@@ -185,7 +185,7 @@ fn angle_about(r: &Matrix3<f64>, axis: &Vector3<f64>) -> f64 {
     (0.5 * w.dot(axis)).atan2(0.5 * (r.trace() - 1.0))
 }
 
-/// The rotation vector theta with exp([theta]x) = R, |theta| < pi.
+/// The rotation vector theta with exp(\[theta\]x) = R, |theta| < pi.
 fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
     let w = 0.5
         * Vector3::new(

@@ -4,7 +4,7 @@
 //! ([`joint`], [`constraints`]), trees of them ([`system`]), the nodal reparametrisation
 //! q = F(u) ([`kinematics`]) with its exact derivatives ([`nodal`]), the midpoint discrete
 //! Lagrangian ([`discrete_lagrangian`]), the reduced forced discrete Euler-Lagrange
-//! equations and momenta ([`equations_of_motion`]) and forward simulation ([`simulate`]).
+//! equations and momenta ([`equations_of_motion`]) and forward simulation ([`simulate()`]).
 pub mod body;
 pub mod body_point;
 pub mod builder;

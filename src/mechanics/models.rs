@@ -6,14 +6,14 @@ use super::shape::{Matter, Shape};
 use super::system::MultibodySystem;
 use nalgebra::Vector3;
 
-/// Lengths of the proximal, medial and distal phalanges [m]: Buchholz et al. (1992)
+/// Lengths of the proximal, medial and distal phalanges \[m\]: Buchholz et al. (1992)
 /// ratios 0.245 / 0.143 / 0.097 of a 0.19 m hand.
 pub const FINGER_LENGTHS: [f64; 3] = [0.0466, 0.0272, 0.0184];
-/// Radii of the phalanges [m] (this project's choice).
+/// Radii of the phalanges \[m\] (this project's choice).
 pub const FINGER_RADII: [f64; 3] = [0.0100, 0.0090, 0.0080];
-/// Density of the phalanges [kg/m^3] (this project's choice).
+/// Density of the phalanges \[kg/m^3\] (this project's choice).
 pub const FINGER_DENSITY: f64 = 1100.0;
-/// Standard gravity [m/s^2].
+/// Standard gravity \[m/s^2\].
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
 /// A planar serial chain of bodies joined by revolute joints about the world (and

@@ -24,7 +24,7 @@ pub struct NodalKinematics {
 
 impl NodalKinematics {
     /// Evaluates F, DF and D^2 F at u: in plain f64 through the joint factors' own
-    /// derivatives when the system has no spherical joint ([`super::separable`]), else
+    /// derivatives when the system has no spherical joint (the separable products of `mechanics::separable`), else
     /// with d(d+1)/2 hyper-dual evaluations of F.
     pub fn new(system: &MultibodySystem, u: &[f64]) -> Self {
         if !separable::applies(system) {
@@ -110,7 +110,7 @@ impl NodalKinematics {
         }
     }
 
-    /// D^2 F[y] (d x d): entry (j, k) = y . d^2 F/du_j du_k.
+    /// D^2 F\[y\] (d x d): entry (j, k) = y . d^2 F/du_j du_k.
     pub fn hessian_contracted(&self, y: &DVector<f64>) -> DMatrix<f64> {
         let d = self.dofs();
         if self.hessian.ncols() == 0 {
@@ -139,10 +139,10 @@ impl NodalKinematics {
     }
 }
 
-/// D^3 F(u)[mu] contracted with y (d x d): entry (j, k) =
+/// D^3 F(u)\[mu\] contracted with y (d x d): entry (j, k) =
 /// y . sum_i mu_i d^3 F / du_i du_j du_k: from the d(d+1)(d+2)/6 distinct third
 /// derivatives in plain f64 when the system has no spherical joint
-/// ([`super::separable`]), else [`third_derivative_contracted_dual`].
+/// (the separable products of `mechanics::separable`), else [`third_derivative_contracted_dual`].
 pub fn third_derivative_contracted(
     system: &MultibodySystem,
     u: &[f64],
@@ -191,7 +191,7 @@ pub fn third_derivative_contracted(
     out
 }
 
-/// D^3 F(u)[mu] contracted with y (d x d): entry (j, k) =
+/// D^3 F(u)\[mu\] contracted with y (d x d): entry (j, k) =
 /// y . sum_i mu_i d^3 F / du_i du_j du_k, with d(d+1)/2 evaluations of F in
 /// hyper-hyper-dual numbers (eps1 along mu, eps2 along e_j, eps3 along e_k).
 pub fn third_derivative_contracted_dual(

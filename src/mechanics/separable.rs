@@ -6,8 +6,8 @@
 //! of different joints enter different factors. So a mixed partial derivative
 //! D^alpha F (alpha = derivative orders per angle) is F with every joint factor replaced
 //! by its own derivative of the joint's order, where terms that do not contain a joint
-//! with a non-zero order drop out. The derivatives of Rot(a, t) = I + sin t [a]x +
-//! (1 - cos t) [a]x^2 are sin^(m) t [a]x - cos^(m) t [a]x^2 (m >= 1). This gives q, DF,
+//! with a non-zero order drop out. The derivatives of Rot(a, t) = I + sin t \[a\]x +
+//! (1 - cos t) \[a\]x^2 are sin^(m) t \[a\]x - cos^(m) t \[a\]x^2 (m >= 1). This gives q, DF,
 //! D^2 F and D^3 F exactly (to rounding), like the hyper-dual path of
 //! [`super::nodal`], at a fraction of its cost.
 use super::body::BODY_COORDINATES;
@@ -64,7 +64,7 @@ impl Derivatives {
         }
     }
 
-    /// Writes D^alpha F(u) into `self.q`, alpha[i] the derivative order in u_i.
+    /// Writes D^alpha F(u) into `self.q`, alpha\[i\] the derivative order in u_i.
     pub(crate) fn eval(&mut self, system: &MultibodySystem, u: &[f64], alpha: &[u8]) {
         let total: u32 = alpha.iter().map(|&a| u32::from(a)).sum();
         for &j in system.topological_order() {

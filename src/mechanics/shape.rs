@@ -11,31 +11,31 @@ pub enum Shape {
     /// Solid circular cylinder of `length` along e_2 and `radius`, from the origin to
     /// `length` e_2.
     Cylinder {
-        /// Length along e_2 [m].
+        /// Length along e_2 \[m\].
         length: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Solid circular cone of `length` along e_2, with its base (of `radius`) at the
     /// origin and its apex at `length` e_2 (`apex_first = false`), or the other way
     /// round (`apex_first = true`).
     Cone {
-        /// Height along e_2 [m].
+        /// Height along e_2 \[m\].
         length: f64,
-        /// Radius of the base [m].
+        /// Radius of the base \[m\].
         radius: f64,
         /// Whether the apex (not the base) is at the origin.
         apex_first: bool,
     },
     /// Solid box with edge lengths `size` = (a1, a2, a3) along e_1, e_2, e_3, spanning
-    /// [-a1/2, a1/2] x [0, a2] x [-a3/2, a3/2].
+    /// \[-a1/2, a1/2\] x \[0, a2\] x \[-a3/2, a3/2\].
     Box {
-        /// Edge lengths [m].
+        /// Edge lengths \[m\].
         size: [f64; 3],
     },
     /// Solid sphere of `radius`, centred at the origin.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
 }
@@ -44,20 +44,20 @@ pub enum Shape {
 /// mass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Matter {
-    /// Uniform density [kg/m^3].
+    /// Uniform density \[kg/m^3\].
     Density(f64),
-    /// Total mass [kg], spread uniformly.
+    /// Total mass \[kg\], spread uniformly.
     Mass(f64),
 }
 
 /// Mass, centre of mass and inertia tensor of a body, in its geometry frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MassProperties {
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     pub mass: f64,
-    /// Centre of mass in the geometry frame [m].
+    /// Centre of mass in the geometry frame \[m\].
     pub centre_of_mass: Vector3<f64>,
-    /// Inertia tensor J about the centre of mass, in the geometry frame [kg m^2].
+    /// Inertia tensor J about the centre of mass, in the geometry frame \[kg m^2\].
     pub inertia: Matrix3<f64>,
 }
 
@@ -87,7 +87,7 @@ fn positive(what: &'static str, value: f64) -> Result<f64, MassError> {
 }
 
 impl Shape {
-    /// Volume [m^3].
+    /// Volume \[m^3\].
     pub fn volume(&self) -> f64 {
         use std::f64::consts::PI;
         match *self {

@@ -12,7 +12,7 @@ use thiserror::Error;
 /// Newton settings of [`simulate`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NewtonSettings {
-    /// Converged when the Newton step's largest entry is at most this [rad]. Default 1e-13.
+    /// Converged when the Newton step's largest entry is at most this \[rad\]. Default 1e-13.
     pub step_tolerance: f64,
     /// Most Newton iterations per time step. Default 25.
     pub max_iterations: usize,
@@ -54,7 +54,7 @@ pub enum SimulationError {
 /// A discrete trajectory: configurations at the nodes and the momenta there.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// u_0..u_N.
     pub u: Vec<Vec<f64>>,
@@ -233,7 +233,7 @@ impl MultibodySystem {
     }
 
     /// The continuous equations of motion in the generalised coordinates:
-    /// P^T M P udd = tau - P^T M D^2F[udot, udot] - P^T grad V - K (u - u_r) - C udot.
+    /// P^T M P udd = tau - P^T M D^2F\[udot, udot\] - P^T grad V - K (u - u_r) - C udot.
     pub fn acceleration(&self, u: &[f64], udot: &[f64], tau: &[f64]) -> Vec<f64> {
         let node = NodalKinematics::new(self, u);
         let d = self.dofs();

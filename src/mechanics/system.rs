@@ -54,11 +54,11 @@ pub enum SystemError {
 /// f = -K (u - u_rest) - C udot (diagonal K and C, one entry per degree of freedom).
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointSprings {
-    /// Stiffness K_i [N m / rad], one per degree of freedom.
+    /// Stiffness K_i \[N m / rad\], one per degree of freedom.
     pub stiffness: Vec<f64>,
-    /// Damping C_i [N m s / rad], one per degree of freedom.
+    /// Damping C_i \[N m s / rad\], one per degree of freedom.
     pub damping: Vec<f64>,
-    /// Rest angles u_rest [rad].
+    /// Rest angles u_rest \[rad\].
     pub rest: Vec<f64>,
 }
 
@@ -68,7 +68,7 @@ pub struct JointSprings {
 pub struct MultibodySystem {
     bodies: Vec<RigidBody>,
     joints: Vec<Joint>,
-    /// Gravitational acceleration vector in the world frame [m/s^2].
+    /// Gravitational acceleration vector in the world frame \[m/s^2\].
     pub gravity: Vector3<f64>,
     springs: Option<JointSprings>,
     /// Joint indices, parents before children.
@@ -213,7 +213,7 @@ impl MultibodySystem {
         Ok(self)
     }
 
-    /// The bodies, in their given order (body k owns q[12k..12k+12]).
+    /// The bodies, in their given order (body k owns q\[12k..12k+12\]).
     pub fn bodies(&self) -> &[RigidBody] {
         &self.bodies
     }
@@ -278,7 +278,7 @@ impl MultibodySystem {
         self.bodies.iter().flat_map(|b| b.mass_diagonal()).collect()
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.mass).sum()
     }
@@ -295,7 +295,7 @@ impl MultibodySystem {
         grad
     }
 
-    /// Gravitational potential V(q) = - sum_k m_k g . phi_k [J].
+    /// Gravitational potential V(q) = - sum_k m_k g . phi_k \[J\].
     pub fn potential(&self, q: &[f64]) -> f64 {
         self.potential_gradient()
             .iter()

@@ -13,7 +13,7 @@ pub struct ProblemBuilder {
 }
 
 impl ProblemBuilder {
-    /// A problem on `system` over `duration` [s] in `intervals` steps, from u = 0 at rest
+    /// A problem on `system` over `duration` \[s\] in `intervals` steps, from u = 0 at rest
     /// to rest, unbounded, minimum effort.
     pub fn new(system: MultibodySystem, duration: f64, intervals: usize) -> Self {
         let d = system.dofs();
@@ -38,19 +38,19 @@ impl ProblemBuilder {
         }
     }
 
-    /// The initial joint angles [deg].
+    /// The initial joint angles \[deg\].
     pub fn initial_deg(mut self, u: &[f64]) -> Self {
         self.problem.initial.u = u.iter().map(|v| v.to_radians()).collect();
         self
     }
 
-    /// The final joint angles [deg] as the target.
+    /// The final joint angles \[deg\] as the target.
     pub fn final_configuration_deg(mut self, u: &[f64]) -> Self {
         self.problem.target = Target::Configuration(u.iter().map(|v| v.to_radians()).collect());
         self
     }
 
-    /// A body point (geometry frame of `body`) that must reach `position` [m] at t_N.
+    /// A body point (geometry frame of `body`) that must reach `position` \[m\] at t_N.
     pub fn final_point(mut self, body: usize, point: [f64; 3], position: [f64; 3]) -> Self {
         let point = BodyPoint::new(&self.problem.system, body, &Vector3::from(point));
         self.problem.target = Target::Point {
@@ -60,7 +60,7 @@ impl ProblemBuilder {
         self
     }
 
-    /// Bounds of every joint angle [deg], one (lower, upper) per degree of freedom.
+    /// Bounds of every joint angle \[deg\], one (lower, upper) per degree of freedom.
     pub fn joint_bounds_deg(mut self, bounds: &[(f64, f64)]) -> Self {
         self.problem.joint_bounds = bounds
             .iter()
@@ -69,7 +69,7 @@ impl ProblemBuilder {
         self
     }
 
-    /// Bounds of every joint torque [N m], one (lower, upper) per degree of freedom.
+    /// Bounds of every joint torque \[N m\], one (lower, upper) per degree of freedom.
     pub fn torque_bounds(mut self, bounds: &[(f64, f64)]) -> Self {
         self.problem.torque_bounds = bounds.to_vec();
         self

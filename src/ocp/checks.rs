@@ -6,15 +6,15 @@ use serde::{Deserialize, Serialize};
 /// How well a trajectory satisfies the problem's constraints.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Residuals {
-    /// max |DEL residual| over n = 1..N-1 and every joint [N m s].
+    /// max |DEL residual| over n = 1..N-1 and every joint \[N m s\].
     pub del_max: f64,
-    /// max |pi_0 - given| [N m s] (0 when pi_0 is free).
+    /// max |pi_0 - given| \[N m s\] (0 when pi_0 is free).
     pub initial_momentum: f64,
-    /// max |pi_N - given| [N m s] (0 when pi_N is free).
+    /// max |pi_N - given| \[N m s\] (0 when pi_N is free).
     pub final_momentum: f64,
-    /// Distance of the target point from the target [m] (or max |u_N - given| [rad]).
+    /// Distance of the target point from the target \[m\] (or max |u_N - given| \[rad\]).
     pub target: f64,
-    /// Largest bound violation of angles [rad] and torques [N m] (0: bounds hold).
+    /// Largest bound violation of angles \[rad\] and torques \[N m\] (0: bounds hold).
     pub bound_violation: f64,
     /// max |g(q_n)| over all nodes.
     pub holonomic: f64,

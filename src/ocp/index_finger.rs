@@ -6,11 +6,11 @@ use crate::mechanics::models::{fingertip, index_finger};
 use crate::mechanics::BodyPoint;
 use nalgebra::Vector3;
 
-/// Final fingertip location [m] (spec section 3).
+/// Final fingertip location \[m\] (spec section 3).
 pub const FINGER_TARGET: [f64; 3] = [0.0, 0.049, 0.04];
-/// Joint-angle bounds [deg]: MCP -45..45, PIP 0..100, DIP 0..70.
+/// Joint-angle bounds \[deg\]: MCP -45..45, PIP 0..100, DIP 0..70.
 pub const FINGER_JOINT_BOUNDS_DEG: [(f64, f64); 3] = [(-45.0, 45.0), (0.0, 100.0), (0.0, 70.0)];
-/// Torque bound [N m] (this project's choice).
+/// Torque bound \[N m\] (this project's choice).
 pub const FINGER_TORQUE_BOUND: f64 = 1.0;
 
 /// The fingertip as a body point of the finger.
@@ -20,7 +20,7 @@ pub fn finger_tip_point() -> BodyPoint {
     BodyPoint::new(&system, k, &tip)
 }
 
-/// The canonical problem for `criterion` with N intervals on [0, 1 s].
+/// The canonical problem for `criterion` with N intervals on \[0, 1 s\].
 pub fn index_finger_problem(criterion: &str, intervals: usize) -> Option<OptimalControlProblem> {
     let system = index_finger();
     let tip = finger_tip_point();

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// An end posture u_N within the joint bounds whose body point reaches the target,
 /// by damped least squares from `preferred` (min |x(u) - x*|^2 + eps |u - preferred|^2,
-/// projected onto the bounds). Returns the posture and its remaining distance [m].
+/// projected onto the bounds). Returns the posture and its remaining distance \[m\].
 pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) -> (Vec<f64>, f64) {
     let clamp = |u: &mut Vec<f64>| {
         for (v, &(lo, hi)) in u.iter_mut().zip(&problem.joint_bounds) {
@@ -61,7 +61,7 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
     }
 }
 
-/// The smooth rest-to-rest profile s(t) = 10 t^3 - 15 t^4 + 6 t^5 on [0, 1].
+/// The smooth rest-to-rest profile s(t) = 10 t^3 - 15 t^4 + 6 t^5 on \[0, 1\].
 pub fn smooth_step(t: f64) -> f64 {
     t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 }

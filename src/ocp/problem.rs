@@ -13,7 +13,7 @@ pub enum Target {
     Point {
         /// The point (a fingertip).
         point: BodyPoint,
-        /// Where it must be [m].
+        /// Where it must be \[m\].
         position: Vector3<f64>,
     },
     /// The final configuration u_N is given.
@@ -23,7 +23,7 @@ pub enum Target {
 /// The initial configuration: fixed, or free within the joint bounds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InitialConfiguration {
-    /// u_0 [rad] (the start value when free).
+    /// u_0 \[rad\] (the start value when free).
     pub u: Vec<f64>,
     /// Whether u_0 is an optimisation variable (within the joint bounds).
     pub free: bool,
@@ -34,7 +34,7 @@ pub struct InitialConfiguration {
 pub struct OptimalControlProblem {
     /// The multibody system.
     pub system: MultibodySystem,
-    /// Final time T [s] (start at 0).
+    /// Final time T \[s\] (start at 0).
     pub duration: f64,
     /// Number N of time intervals; dt = T / N.
     pub intervals: usize,
@@ -46,9 +46,9 @@ pub struct OptimalControlProblem {
     pub final_momentum: Option<Vec<f64>>,
     /// Final condition.
     pub target: Target,
-    /// Joint-angle bounds [rad], one (lower, upper) per degree of freedom, at every node.
+    /// Joint-angle bounds \[rad\], one (lower, upper) per degree of freedom, at every node.
     pub joint_bounds: Vec<(f64, f64)>,
-    /// Joint-torque bounds [N m], one (lower, upper) per degree of freedom.
+    /// Joint-torque bounds \[N m\], one (lower, upper) per degree of freedom.
     pub torque_bounds: Vec<(f64, f64)>,
     /// What to minimise.
     pub criterion: Criterion,

@@ -5,11 +5,11 @@
 //! torques tau_n. Constraints, in this order:
 //! 1. g(q_n) = 0 at n = 1..N (m rows each);
 //! 2. the DEL premultiplied by the null space matrix built from the directors,
-//!    P^T(q_n) [D2 L_d(q_{n-1}, q_n) + D1 L_d(q_n, q_{n+1})] + dt/2 (tau_{n-1} + tau_n) = 0,
+//!    P^T(q_n) \[D2 L_d(q_{n-1}, q_n) + D1 L_d(q_n, q_{n+1})\] + dt/2 (tau_{n-1} + tau_n) = 0,
 //!    n = 1..N-1, then the boundary momenta pi_0 and pi_N (the same forms as the reduced
 //!    transcription with P(q) in place of DF(u));
 //! 3. the target point's moving components;
-//! 4. the bounded revolute joint angles theta_j(q_n) in [lower, upper], n = 1..N, with
+//! 4. the bounded revolute joint angles theta_j(q_n) in \[lower, upper\], n = 1..N, with
 //!    theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c) from the directors.
 //!
 //! It serves systems whose absolute joint angles are unavailable or singular. g(q) and

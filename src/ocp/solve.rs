@@ -62,7 +62,7 @@ pub struct OcpSolution {
     pub objective: f64,
     /// Ipopt iterations.
     pub iterations: usize,
-    /// Wall time of the solve(s) [s].
+    /// Wall time of the solve(s) \[s\].
     pub solve_seconds: f64,
     /// Time spent in the NLP callbacks (part of `solve_seconds`), summed over the starts.
     pub callback_times: CallbackTimes,

@@ -58,7 +58,7 @@ pub struct ScalingFactors {
     pub dynamics: f64,
     /// Factor of the target rows, 1/|target| (per metre).
     pub target: f64,
-    /// tau_ref: the largest static gravity torque at u_0 [N m].
+    /// tau_ref: the largest static gravity torque at u_0 \[N m\].
     pub reference_torque: f64,
 }
 

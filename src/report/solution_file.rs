@@ -88,32 +88,32 @@ pub struct SolutionFile {
     pub objective: f64,
     /// Ipopt iterations.
     pub iterations: usize,
-    /// Wall time of the solve [s].
+    /// Wall time of the solve \[s\].
     pub solve_seconds: f64,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Number of intervals N.
     #[serde(rename = "N")]
     pub n: usize,
     /// Names of the generalised coordinates (one per joint angle).
     pub joints: Vec<String>,
-    /// Node times t_0..t_N [s].
+    /// Node times t_0..t_N \[s\].
     pub t: Vec<f64>,
-    /// u_0..u_N [rad], one row per node.
+    /// u_0..u_N \[rad\], one row per node.
     pub u: Vec<Vec<f64>>,
-    /// tau_0..tau_{N-1} [N m], one row per interval.
+    /// tau_0..tau_{N-1} \[N m\], one row per interval.
     pub tau: Vec<Vec<f64>>,
-    /// Target point (fingertip) at every node [m] (empty without a point target).
+    /// Target point (fingertip) at every node \[m\] (empty without a point target).
     pub tip: Vec<Vec<f64>>,
     /// Every criterion's value on this solution.
     pub criteria: BTreeMap<String, f64>,
-    /// Discrete momenta pi_0..pi_N [N m s].
+    /// Discrete momenta pi_0..pi_N \[N m s\].
     pub momentum: Vec<Vec<f64>>,
-    /// Kinetic energy 1/2 pi_n^T (P^T M P)^{-1} pi_n at every node [J].
+    /// Kinetic energy 1/2 pi_n^T (P^T M P)^{-1} pi_n at every node \[J\].
     pub kinetic_energy: Vec<f64>,
-    /// Times of the tip jerk values (the centre t_{n+3/2} of each third difference) [s].
+    /// Times of the tip jerk values (the centre t_{n+3/2} of each third difference) \[s\].
     pub jerk_t: Vec<f64>,
-    /// |j_n| of the tip, with rest nodes [m/s^3].
+    /// |j_n| of the tip, with rest nodes \[m/s^3\].
     pub jerk: Vec<f64>,
     /// Constraint checks.
     pub residuals: Residuals,

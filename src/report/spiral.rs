@@ -7,9 +7,9 @@
 //! r_s(theta) = r_0 exp(b (theta - theta_0)), b = ln(r_N / r_0) / (theta_N - theta_0).
 //!
 //! Definitions of the metrics (the paper leaves them open):
-//! - radial difference at node n: |r_n - r_s(theta_n)| [m]; the mean and the maximum over
+//! - radial difference at node n: |r_n - r_s(theta_n)| \[m\]; the mean and the maximum over
 //!   all nodes n = 0..N are reported (the end nodes contribute 0 by construction);
-//! - slope difference at node n: |D r_n - D r_s(theta_n)| [m/rad], where D is the same
+//! - slope difference at node n: |D r_n - D r_s(theta_n)| \[m/rad\], where D is the same
 //!   finite-difference derivative in theta applied to both the path's radii and the
 //!   spiral's radii at the path's angles: central differences
 //!   (f_{n+1} - f_{n-1}) / (theta_{n+1} - theta_{n-1}) at interior nodes, one-sided
@@ -20,7 +20,7 @@
 //!   says how many nodes counted.
 use thiserror::Error;
 
-/// Smallest |delta theta| [rad] of a difference quotient that counts for the slope metric.
+/// Smallest |delta theta| \[rad\] of a difference quotient that counts for the slope metric.
 pub const MIN_DELTA_THETA: f64 = 1e-9;
 
 /// Why the spiral metrics of a path are undefined.
@@ -54,35 +54,35 @@ pub enum SpiralError {
 /// The comparison of one fingertip path with its logarithmic spiral.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpiralMetrics {
-    /// Radius of the start [m].
+    /// Radius of the start \[m\].
     pub r0: f64,
-    /// Polar angle of the start [rad].
+    /// Polar angle of the start \[rad\].
     pub theta0: f64,
-    /// Radius of the end [m].
+    /// Radius of the end \[m\].
     pub rn: f64,
-    /// Polar angle of the end (unwrapped) [rad].
+    /// Polar angle of the end (unwrapped) \[rad\].
     pub thetan: f64,
-    /// Growth rate b = ln(r_N / r_0) / (theta_N - theta_0) [1/rad].
+    /// Growth rate b = ln(r_N / r_0) / (theta_N - theta_0) \[1/rad\].
     pub b: f64,
-    /// Mean over nodes of |r_n - r_s(theta_n)| [m].
+    /// Mean over nodes of |r_n - r_s(theta_n)| \[m\].
     pub mean_radial_difference: f64,
-    /// Mean over nodes of |D r_n - D r_s(theta_n)| [m/rad] (see the module doc).
+    /// Mean over nodes of |D r_n - D r_s(theta_n)| \[m/rad\] (see the module doc).
     pub mean_slope_difference: f64,
-    /// Max over nodes of |r_n - r_s(theta_n)| [m].
+    /// Max over nodes of |r_n - r_s(theta_n)| \[m\].
     pub max_radial_difference: f64,
     /// Number of nodes that counted for the slope mean.
     pub slope_nodes: usize,
-    /// |r_n - r_s(theta_n)| at every node [m].
+    /// |r_n - r_s(theta_n)| at every node \[m\].
     pub radial_differences: Vec<f64>,
 }
 
 impl SpiralMetrics {
-    /// r_s(theta) of the reference spiral [m].
+    /// r_s(theta) of the reference spiral \[m\].
     pub fn spiral_radius(&self, theta: f64) -> f64 {
         self.r0 * (self.b * (theta - self.theta0)).exp()
     }
 
-    /// `count` (>= 2) points (y, z) of the reference spiral from theta_0 to theta_N [m].
+    /// `count` (>= 2) points (y, z) of the reference spiral from theta_0 to theta_N \[m\].
     pub fn spiral_points(&self, count: usize) -> Vec<(f64, f64)> {
         let count = count.max(2);
         (0..count)

@@ -4,7 +4,7 @@ use super::solution_file::SolutionFile;
 use super::spiral::spiral_metrics;
 use crate::ocp::PAPER_CRITERIA;
 
-/// The paper's Table 2: mean difference of the fingertip path to the spiral [m].
+/// The paper's Table 2: mean difference of the fingertip path to the spiral \[m\].
 pub const PAPER_TABLE2: [(&str, f64); 4] = [
     ("min_effort", 0.0160),
     ("min_torque_change", 0.0038),

@@ -810,11 +810,11 @@ pub fn chain_reach(system: &MultibodySystem, point: &BodyPoint) -> (Vector3<f64>
 /// Whether a point target can be reached within the joint bounds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reachability {
-    /// The closest posture inverse kinematics found [rad].
+    /// The closest posture inverse kinematics found \[rad\].
     pub posture: Vec<f64>,
-    /// Its remaining distance to the target [m].
+    /// Its remaining distance to the target \[m\].
     pub distance: f64,
-    /// The distance accepted as reached [m].
+    /// The distance accepted as reached \[m\].
     pub tolerance: f64,
     /// Whether `distance <= tolerance`.
     pub reachable: bool,
@@ -870,7 +870,7 @@ pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
     }
 }
 
-/// The distance [m] inverse kinematics must reach for a target to count as reachable.
+/// The distance \[m\] inverse kinematics must reach for a target to count as reachable.
 pub const REACH_TOLERANCE: f64 = 1e-9;
 
 fn criterion_from_spec(

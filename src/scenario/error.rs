@@ -26,7 +26,7 @@ pub enum ScenarioError {
         line: usize,
         /// Column in characters (1-based; 0 when unknown).
         column: usize,
-        /// The field path, e.g. `bodies[1].shape.radius` (empty when the TOML itself is
+        /// The field path, e.g. `bodies\[1\].shape.radius` (empty when the TOML itself is
         /// malformed and no field can be named).
         field: String,
         /// What the parser found and expected, and the fix.
@@ -36,7 +36,7 @@ pub enum ScenarioError {
     Invalid {
         /// The file.
         file: String,
-        /// The field path, e.g. `bodies[1].shape.radius`.
+        /// The field path, e.g. `bodies\[1\].shape.radius`.
         field: String,
         /// What is wrong and how to fix it.
         message: String,
@@ -238,12 +238,12 @@ pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Where each field of a TOML document is: the byte spans of every key and value,
-/// by field path (`bodies[1].shape.radius`).
+/// by field path (`bodies\[1\].shape.radius`).
 #[derive(Clone, Debug, Default)]
 pub struct Locator {
     /// (path, key span, value span), outer fields first.
     entries: Vec<(String, Option<Range<usize>>, Range<usize>)>,
-    /// (path, start) of every table with a `[header]` or `[[header]]`.
+    /// (path, start) of every table with a `[header]` or `[\[header\]]`.
     headers: Vec<(String, usize)>,
 }
 

@@ -1,5 +1,5 @@
 //! Scenario files: a TOML schema ([`schema`]), its conversion into the model with every
-//! check of sense ([`convert`]), and errors that name the file, line, column, field and fix
+//! check of sense ([`convert()`]), and errors that name the file, line, column, field and fix
 //! ([`error`]).
 pub mod convert;
 pub mod error;

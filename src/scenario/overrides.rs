@@ -1,10 +1,10 @@
-//! Overrides of scenario values by path, e.g. `target.position[2] = 0.05` or
-//! `joints[1].bounds_deg[1] = 90`: the TOML text is parsed into a [`toml::Value`] tree, the
+//! Overrides of scenario values by path, e.g. `target.position\[2\] = 0.05` or
+//! `joints\[1\].bounds_deg\[1\] = 90`: the TOML text is parsed into a [`toml::Value`] tree, the
 //! values are set, and the tree is written back as TOML and converted as usual.
 //!
 //! A path is a dotted list of keys, each optionally followed by array indices
-//! (`bodies[0].shape.radius`). Aliases: `T` = `time.duration`, `N` = `time.intervals`,
-//! `target.x` / `target.y` / `target.z` = `target.position[0/1/2]`.
+//! (`bodies\[0\].shape.radius`). Aliases: `T` = `time.duration`, `N` = `time.intervals`,
+//! `target.x` / `target.y` / `target.z` = `target.position\[0/1/2\]`.
 //!
 //! Numbers keep the TOML type of the value they replace: an integer field gets an integer
 //! (`time.intervals = 20.0` becomes `20`), a float field a float. A missing key of an

@@ -1,6 +1,6 @@
 //! The scenario file format (TOML), as serde structs. Unknown fields are errors.
 //!
-//! The schema is separate from the model types: [`super::convert`] turns it into a
+//! The schema is separate from the model types: [`super::convert()`] turns it into a
 //! [`crate::ocp::OptimalControlProblem`], and that is where validation lives.
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -13,7 +13,7 @@ pub struct ScenarioFile {
     pub name: Option<String>,
     /// One sentence on what the scenario is.
     pub description: Option<String>,
-    /// Gravitational acceleration in the world frame [m/s^2] (default 0, 0, -9.81).
+    /// Gravitational acceleration in the world frame \[m/s^2\] (default 0, 0, -9.81).
     pub gravity: Option<[f64; 3]>,
     /// The bodies.
     pub bodies: Vec<BodySpec>,
@@ -44,9 +44,9 @@ pub struct BodySpec {
     pub name: String,
     /// Its shape (in its geometry frame, extending along +e_2 from the origin).
     pub shape: ShapeSpec,
-    /// Density [kg/m^3] (give this or `mass`).
+    /// Density \[kg/m^3\] (give this or `mass`).
     pub density: Option<f64>,
-    /// Mass [kg] (give this or `density`).
+    /// Mass \[kg\] (give this or `density`).
     pub mass: Option<f64>,
 }
 
@@ -56,38 +56,38 @@ pub struct BodySpec {
 pub enum ShapeSpec {
     /// Solid cylinder along e_2.
     Cylinder {
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Solid cone along e_2, base at the origin (apex first when `apex_first`).
     Cone {
-        /// Height [m].
+        /// Height \[m\].
         length: f64,
-        /// Base radius [m].
+        /// Base radius \[m\].
         radius: f64,
         /// Apex at the origin instead of the base.
         #[serde(default)]
         apex_first: bool,
     },
-    /// Solid box with edges (a1, a2, a3), spanning [0, a2] along e_2.
+    /// Solid box with edges (a1, a2, a3), spanning \[0, a2\] along e_2.
     Box {
-        /// Edge lengths [m].
+        /// Edge lengths \[m\].
         size: [f64; 3],
     },
     /// Solid sphere centred at the origin.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Mass properties given directly (the body's `mass` is required).
     Given {
-        /// Centre of mass in the geometry frame [m].
+        /// Centre of mass in the geometry frame \[m\].
         centre_of_mass: [f64; 3],
-        /// Inertia tensor about the centre of mass, geometry frame [kg m^2].
+        /// Inertia tensor about the centre of mass, geometry frame \[kg m^2\].
         inertia: [[f64; 3]; 3],
-        /// The distal end (next joint, default target point) [m]; default the centre of mass.
+        /// The distal end (next joint, default target point) \[m\]; default the centre of mass.
         distal_end: Option<[f64; 3]>,
     },
 }
@@ -122,23 +122,23 @@ pub struct JointSpec {
     pub axis: Option<[f64; 3]>,
     /// Second axis of a universal joint, in the child's geometry frame.
     pub second_axis: Option<[f64; 3]>,
-    /// Joint point on the parent [m] (default: the parent's distal end; the origin for the base).
+    /// Joint point on the parent \[m\] (default: the parent's distal end; the origin for the base).
     pub parent_point: Option<[f64; 3]>,
-    /// Joint point on the child [m] (default: the child's geometry origin).
+    /// Joint point on the child \[m\] (default: the child's geometry origin).
     pub child_point: Option<[f64; 3]>,
     /// Names of the joint's angles (default: the joint's name, or name_1, name_2, ...).
     pub dof_names: Option<Vec<String>>,
-    /// Angle bounds [deg], [lower, upper] per degree of freedom (default unbounded).
+    /// Angle bounds \[deg\], \[lower, upper\] per degree of freedom (default unbounded).
     pub bounds_deg: Option<PerDof<[f64; 2]>>,
-    /// Torque bounds [N m] per degree of freedom (default from [controls]).
+    /// Torque bounds \[N m\] per degree of freedom (default from \[controls\]).
     pub torque_bounds: Option<PerDof<[f64; 2]>>,
-    /// Initial angle(s) [deg] (default 0).
+    /// Initial angle(s) \[deg\] (default 0).
     pub initial_deg: Option<PerDof<f64>>,
-    /// Linear spring stiffness [N m/rad] (default 0).
+    /// Linear spring stiffness \[N m/rad\] (default 0).
     pub stiffness: Option<PerDof<f64>>,
-    /// Linear damping [N m s/rad] (default 0).
+    /// Linear damping \[N m s/rad\] (default 0).
     pub damping: Option<PerDof<f64>>,
-    /// Spring rest angle(s) [deg] (default 0).
+    /// Spring rest angle(s) \[deg\] (default 0).
     pub rest_deg: Option<PerDof<f64>>,
 }
 
@@ -146,13 +146,13 @@ pub struct JointSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
-    /// Final time T [s].
+    /// Final time T \[s\].
     pub duration: f64,
     /// Number N of intervals.
     pub intervals: usize,
 }
 
-/// A momentum condition: `"rest"` (zero), `"free"`, or the values [N m s].
+/// A momentum condition: `"rest"` (zero), `"free"`, or the values \[N m s\].
 #[derive(Clone, Debug, Deserialize)]
 #[serde(
     untagged,
@@ -184,11 +184,11 @@ pub struct BoundarySpec {
 pub struct TargetSpec {
     /// Body carrying the point.
     pub body: Option<String>,
-    /// The point in the body's geometry frame [m] (default: its distal end).
+    /// The point in the body's geometry frame \[m\] (default: its distal end).
     pub point: Option<[f64; 3]>,
-    /// Where the point must be at t_N [m].
+    /// Where the point must be at t_N \[m\].
     pub position: Option<[f64; 3]>,
-    /// Or: the final joint angles [deg].
+    /// Or: the final joint angles \[deg\].
     pub configuration_deg: Option<Vec<f64>>,
 }
 
@@ -196,7 +196,7 @@ pub struct TargetSpec {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlsSpec {
-    /// Torque bounds [N m] for every joint without its own (default unbounded).
+    /// Torque bounds \[N m\] for every joint without its own (default unbounded).
     pub torque_bounds: Option<[f64; 2]>,
 }
 
@@ -220,7 +220,7 @@ pub struct CriterionSpec {
     pub terms: Option<Vec<TermSpec>>,
     /// The body point of the Cartesian jerk criteria (default: the target's point).
     pub jerk_body: Option<String>,
-    /// The point on `jerk_body` [m] (default: its distal end).
+    /// The point on `jerk_body` \[m\] (default: its distal end).
     pub jerk_point: Option<[f64; 3]>,
 }
 

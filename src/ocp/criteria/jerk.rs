@@ -12,7 +12,7 @@
 //!
 //! With x_n linear in q (a body point) or equal to u_n, dj_n/du_m = c_{nm} Dx_m and the
 //! Hessian is exactly 2 dt sum_n [ (sum_m c_{nm} Dx_m)^T (sum_m c_{nm} Dx_m)
-//! + sum_m c_{nm} D^2x_m[j_n] ].
+//! + sum_m c_{nm} D^2x_m\[j_n\] ].
 use super::{Context, CostTerm};
 use crate::mechanics::{BodyPoint, NodalKinematics};
 use crate::ocp::iterate::Iterate;

@@ -2,9 +2,9 @@
 //! pi_0 the left and pi_n (n >= 1) the right discrete Legendre transform.
 //!
 //! With f = 1/2 pi^T Mr^{-1} pi, Mr = P^T M P, w = Mr^{-1} pi, s = P w, Ds = D(P w):
-//! - df/dz_a = w^T Pi_a - 1/2 w^T (d_a Mr) w, Pi_a = dpi/dz_a, (d_a Mr) w = D^2F[M s]_a + P^T M Ds_a;
+//! - df/dz_a = w^T Pi_a - 1/2 w^T (d_a Mr) w, Pi_a = dpi/dz_a, (d_a Mr) w = D^2F\[M s\]_a + P^T M Ds_a;
 //! - d^2 f/dz_a dz_b = V_a^T Mr^{-1} V_b + d^2 (w . pi)/dz_a dz_b|_w - 1/2 w^T (d_a d_b Mr) w
-//!   with V_a = Pi_a - (d_a Mr) w and w^T (d_a d_b Mr) w = 2 D^3F[w][M s]_ab + 2 Ds_a^T M Ds_b
+//!   with V_a = Pi_a - (d_a Mr) w and w^T (d_a d_b Mr) w = 2 D^3F\[w\]\[M s\]_ab + 2 Ds_a^T M Ds_b
 //!   (the last two only for a, b in u_n).
 use super::{Context, CostTerm};
 use crate::mechanics::nodal::third_derivative_contracted;

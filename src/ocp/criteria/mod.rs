@@ -1,7 +1,7 @@
 //! Optimisation criteria: each a small term with exact gradient and Hessian.
 //!
 //! A criterion is a weighted sum of [`CostTerm`]s. A term writes its derivatives through
-//! sinks in terms of [`Var`]s, so it knows nothing of the NLP's layout; it must add every
+//! sinks in terms of [`Var`](crate::ocp::Var)s, so it knows nothing of the NLP's layout; it must add every
 //! entry of its sparsity whatever its value (the sparsity is collected by calling
 //! [`CostTerm::hessian`] once).
 mod effort;

@@ -38,7 +38,7 @@ impl CostTerm for MinTorqueChange {
         }
     }
 
-    /// Each difference adds [[1, -1], [-1, 1]]/dt on (tau_n, tau_{n+1}).
+    /// Each difference adds [\[1, -1\], \[-1, 1\]]/dt on (tau_n, tau_{n+1}).
     fn hessian(&self, _ctx: &Context, it: &Iterate, sink: &mut dyn HessianSink) {
         for n in 0..it.tau.len().saturating_sub(1) {
             for i in 0..it.tau[n].len() {

@@ -5,8 +5,8 @@ use crate::report::solution_file::SolutionFile;
 
 const FIGURE: &str = "energy_jerk";
 
-/// Two panels: the kinetic energy [J] at every node over t [s], and the fingertip jerk
-/// magnitude |j| [m/s^3] over the centre times of the third differences (`jerk_t`), on a
+/// Two panels: the kinetic energy \[J\] at every node over t \[s\], and the fingertip jerk
+/// magnitude |j| \[m/s^3\] over the centre times of the third differences (`jerk_t`), on a
 /// logarithmic axis (the criteria's jerks differ by orders of magnitude; zero values, e.g.
 /// at rest, are left out).
 pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError> {

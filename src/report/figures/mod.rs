@@ -26,7 +26,7 @@ use super::spiral::SpiralError;
 use plotters::style::RGBColor;
 use thiserror::Error;
 
-/// Width of every figure [px].
+/// Width of every figure \[px\].
 pub const FIGURE_WIDTH: u32 = 800;
 
 /// Why a figure could not be drawn.
@@ -105,9 +105,9 @@ pub fn colour_hex(c: RGBColor) -> String {
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
 }
 
-/// Stroke width of data series [px].
+/// Stroke width of data series \[px\].
 pub(crate) const SERIES_WIDTH: u32 = 2;
-/// Stroke width of reference spirals [px].
+/// Stroke width of reference spirals \[px\].
 pub(crate) const SPIRAL_WIDTH: u32 = 1;
 /// Font of titles, labels and legends.
 pub(crate) const FONT: &str = "sans-serif";

@@ -12,11 +12,11 @@ use std::fmt::Write;
 const SNAPSHOTS: &str = "snapshots";
 const ANIMATION: &str = "animation";
 
-/// Segment lengths of the index finger [m]: proximal, medial, distal phalanx (spec
+/// Segment lengths of the index finger \[m\]: proximal, medial, distal phalanx (spec
 /// section 1; the distal one ends at the fingertip).
 pub const FINGER_SEGMENT_LENGTHS: [f64; 3] = [0.0466, 0.0272, 0.0184];
 
-/// Joint positions (y, z) [m] of a planar chain with relative angles `u` [rad]: the base
+/// Joint positions (y, z) \[m\] of a planar chain with relative angles `u` \[rad\]: the base
 /// (origin) followed by the end of every segment (for the finger: MCP, PIP, DIP, tip).
 /// Uses min(u.len(), segment_lengths.len()) segments.
 pub fn joint_positions(u: &[f64], segment_lengths: &[f64]) -> Vec<(f64, f64)> {
@@ -74,7 +74,7 @@ fn check(figure: &str, s: &SolutionFile, segment_lengths: &[f64]) -> Result<(), 
     Ok(())
 }
 
-/// Maps (y, z) [m] to pixels with one scale for both axes.
+/// Maps (y, z) \[m\] to pixels with one scale for both axes.
 struct View {
     ymin: f64,
     zmax: f64,
@@ -82,7 +82,7 @@ struct View {
 }
 
 impl View {
-    /// A view of the box [ymin, ymax] x [zmin, zmax] fitted into w x h pixels.
+    /// A view of the box \[ymin, ymax\] x \[zmin, zmax\] fitted into w x h pixels.
     fn fit(points: impl Iterator<Item = (f64, f64)>, w: f64, h: f64) -> View {
         let (mut y0, mut y1, mut z0, mut z1) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for (y, z) in points {
@@ -148,7 +148,7 @@ fn scale_bar(out: &mut String, view: &View, x: f64, y: f64, metres: f64) {
 }
 
 /// The finger at the nodes nearest to t = 0, T/3, 2T/3, T: one row per solution, the
-/// segments (`segment_lengths` [m], one per joint, e.g. [`FINGER_SEGMENT_LENGTHS`]) as a
+/// segments (`segment_lengths` \[m\], one per joint, e.g. [`FINGER_SEGMENT_LENGTHS`]) as a
 /// polyline of the criterion's colour (`class="finger <criterion>"`) with joint markers,
 /// the fingertip target (end of the first path) as a cross, all cells at one scale.
 pub fn snapshots(

@@ -27,7 +27,7 @@ fn metrics(figure: &str, s: &SolutionFile) -> Result<SpiralMetrics, FigureError>
     })
 }
 
-/// Fingertip paths of the solutions in the y-z plane [m], each with its reference
+/// Fingertip paths of the solutions in the y-z plane \[m\], each with its reference
 /// logarithmic spiral (pole at the MCP = origin, through the path's start and end; thin
 /// line of the same colour), equal axis scales, the MCP, start and target marked.
 pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
@@ -151,8 +151,8 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     Ok(tag_series(svg, solutions))
 }
 
-/// The absolute radial difference |r_n - r_s(theta_n)| [mm] of each fingertip path to its
-/// reference spiral along the movement (over time t [s]), one line per solution.
+/// The absolute radial difference |r_n - r_s(theta_n)| \[mm\] of each fingertip path to its
+/// reference spiral along the movement (over time t \[s\]), one line per solution.
 pub fn spiral_differences(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     require(DIFFERENCES, solutions)?;
     let all: Vec<SpiralMetrics> = solutions

@@ -5,9 +5,9 @@ use crate::report::solution_file::SolutionFile;
 
 const FIGURE: &str = "joint_torques";
 
-/// Joint torques tau [N m] over time t [s], one panel per joint (named by the solution
+/// Joint torques tau \[N m\] over time t \[s\], one panel per joint (named by the solution
 /// file's `joints`), one line per solution. The torques are constant on each interval
-/// [t_n, t_{n+1}] and drawn as steps.
+/// \[t_n, t_{n+1}\] and drawn as steps.
 pub fn joint_torques(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     require(FIGURE, solutions)?;
     let joints = &solutions[0].joints;
