@@ -56,6 +56,7 @@ fn every_scenario_file_is_solved_by_a_test() {
         files,
         [
             "double_pendulum.toml",
+            "five_finger_hand.toml",
             "index_finger.toml",
             "index_finger_universal.toml",
             "two_link_arm.toml"
@@ -136,4 +137,36 @@ fn double_pendulum_swings_up() {
         "potential rise {}",
         v1 - v0
     );
+}
+
+/// A tree of 15 bodies on one base closes five fingertips on a cylinder at once.
+#[test]
+fn five_finger_hand_closes_on_a_cylinder() {
+    use dmocc::ipopt::Problem;
+    let (s, sol, _) = solved("scenarios/five_finger_hand.toml");
+    assert_eq!(s.problem.system.bodies().len(), 15);
+    assert_eq!(s.problem.system.dofs(), 15);
+    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).unwrap();
+    println!(
+        "NLP: {} variables, {} constraints, {} Jacobian and {} Hessian nonzeros; solved in {:.2} s",
+        nlp.num_variables(),
+        nlp.num_constraints(),
+        nlp.jacobian_structure().len(),
+        nlp.hessian_structure().len(),
+        sol.solve_seconds
+    );
+    let last = sol.trajectory.nodes.last().unwrap();
+    let targets = s.problem.target.points();
+    assert_eq!(targets.len(), 5);
+    for (point, position) in targets {
+        let x = point.position(last.q.as_slice());
+        assert!((x - position).norm() < 1e-8, "{x:?} vs {position:?}");
+        // On the cylinder of radius 0.02 m about the x-parallel axis through (y, z) = (0.045, 0.03).
+        let r = ((x.y - 0.045).powi(2) + (x.z - 0.03).powi(2)).sqrt();
+        // (the file gives the targets to the micrometre)
+        assert!(
+            (r - 0.02).abs() < 1e-6,
+            "fingertip {r} m from the cylinder axis"
+        );
+    }
 }

@@ -113,6 +113,27 @@ pub fn run(a: CheckArgs) -> u8 {
                     eprintln!("error: {}: field `target.position`: cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (the chain's reach is {reach:.6} m) (fix: move the target, or widen the joints' `bounds_deg`)", s.file, r.distance);
                     return exit::INPUT;
                 }
+            } else if let Target::Points(list) = &p.target {
+                let r = reachability(p);
+                for ((point, position), comps) in list.iter().zip(nlp.target_components_of_all()) {
+                    let (base, reach, base_joint) = chain_reach(sys, point);
+                    say!(
+                        "target {:?} m for a point on `{}`: {:.6} m from the base joint `{base_joint}`, reach {reach:.6} m; components handed to Ipopt: {comps:?}",
+                        position.as_slice(),
+                        sys.bodies()[point.body].name,
+                        (position - base).norm()
+                    );
+                }
+                say!(
+                    "all {} targets {} within the joint bounds (inverse kinematics: distance {:.2e} m)",
+                    list.len(),
+                    if r.reachable { "reachable" } else { "NOT reachable" },
+                    r.distance
+                );
+                if !r.reachable {
+                    eprintln!("error: {}: field `targets`: cannot be reached together within the joint bounds: inverse kinematics gets no closer than {:.3e} m (fix: move the targets, or widen the joints' `bounds_deg`)", s.file, r.distance);
+                    return exit::INPUT;
+                }
             } else {
                 say!(
                     "target: {}",

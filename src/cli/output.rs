@@ -102,10 +102,7 @@ pub fn write_trajectory_csv(
     let system = &s.problem.system;
     let dynamics = dmocc::mechanics::ReducedDynamics::new(system);
     let momenta = it.momenta(&dynamics);
-    let point = match &s.problem.target {
-        dmocc::ocp::Target::Point { point, .. } => Some(point),
-        _ => None,
-    };
+    let point = s.problem.target.first_point();
     let mut out = String::from("t");
     for j in &s.dof_names {
         let _ = write!(out, ",{j}_rad");
@@ -188,8 +185,11 @@ pub fn parameters(s: &Scenario) -> Vec<(String, String)> {
             ),
         ));
     }
-    if let dmocc::ocp::Target::Point { position, .. } = &p.target {
-        rows.push(("target".to_string(), format!("{:?} m", position.as_slice())));
+    for (i, (_, position)) in p.target.points().iter().enumerate() {
+        rows.push((
+            format!("target {}", i + 1),
+            format!("{:?} m", position.as_slice()),
+        ));
     }
     rows.push(("starts".to_string(), s.options.starts.to_string()));
     rows.push(("Ipopt tol".to_string(), s.options.settings.tol.to_string()));

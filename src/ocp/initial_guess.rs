@@ -5,7 +5,7 @@ use super::problem::{OptimalControlProblem, Target};
 use crate::mechanics::NodalKinematics;
 use nalgebra::{DMatrix, DVector};
 
-/// An end posture u_N within the joint bounds whose body point reaches the target,
+/// An end posture u_N within the joint bounds whose body points reach their targets,
 /// by damped least squares from `preferred` (min |x(u) - x*|^2 + eps |u - preferred|^2,
 /// projected onto the bounds). Returns the posture and its remaining distance \[m\].
 pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) -> (Vec<f64>, f64) {
@@ -23,19 +23,29 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
             clamp(&mut t);
             (t, 0.0)
         }
-        Target::Point { point, position } => {
+        Target::Point { .. } | Target::Points(_) => {
+            let targets = problem.target.points();
             let d = u.len();
+            // Stacked residuals and Jacobians of every target point.
+            let residual = |u: &[f64]| -> (DVector<f64>, DMatrix<f64>) {
+                let node = NodalKinematics::new(&problem.system, u);
+                let mut r = DVector::zeros(3 * targets.len());
+                let mut j = DMatrix::zeros(3 * targets.len(), d);
+                for (k, (point, position)) in targets.iter().enumerate() {
+                    let x = point.position(node.q.as_slice()) - *position;
+                    r.rows_mut(3 * k, 3).copy_from(&x);
+                    j.rows_mut(3 * k, 3).copy_from(&point.jacobian(&node));
+                }
+                (r, j)
+            };
             let mut damping = 1e-3;
             let mut err = f64::INFINITY;
             for _ in 0..200 {
-                let node = NodalKinematics::new(&problem.system, &u);
-                let x = point.position(node.q.as_slice());
-                let r = DVector::from_column_slice((x - position).as_slice());
+                let (r, j) = residual(&u);
                 err = r.norm();
                 if err < 1e-14 {
                     break;
                 }
-                let j = point.jacobian(&node);
                 let scale = j.norm_squared().max(1e-300);
                 let lhs = j.tr_mul(&j) + DMatrix::identity(d, d) * (damping * scale);
                 let step = lhs
@@ -44,8 +54,7 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
                     .unwrap_or_else(|| DVector::zeros(d));
                 let mut trial: Vec<f64> = u.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
                 clamp(&mut trial);
-                let node_t = NodalKinematics::new(&problem.system, &trial);
-                let err_t = (point.position(node_t.q.as_slice()) - position).norm();
+                let err_t = residual(&trial).0.norm();
                 if err_t < err {
                     u = trial;
                     damping = (damping * 0.3).max(1e-12);

@@ -18,6 +18,25 @@ pub enum Target {
     },
     /// The final configuration u_N is given.
     Configuration(Vec<f64>),
+    /// Several body points must reach their positions at t_N (a hand closing on an
+    /// object: one fingertip per finger).
+    Points(Vec<(BodyPoint, Vector3<f64>)>),
+}
+
+impl Target {
+    /// Every (point, position) of a point target, in order (empty otherwise).
+    pub fn points(&self) -> Vec<(&BodyPoint, &Vector3<f64>)> {
+        match self {
+            Target::Point { point, position } => vec![(point, position)],
+            Target::Points(list) => list.iter().map(|(p, x)| (p, x)).collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The first target point (the one the reports and the Cartesian jerk follow).
+    pub fn first_point(&self) -> Option<&BodyPoint> {
+        self.points().first().map(|(p, _)| *p)
+    }
 }
 
 /// The initial configuration: fixed, or free within the joint bounds.

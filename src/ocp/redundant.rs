@@ -165,9 +165,9 @@ impl RedundantTranscription {
                 Some((point.clone(), *position, comps, first))
             }
             Target::None => None,
-            Target::Configuration(_) => {
+            Target::Configuration(_) | Target::Points(_) => {
                 return Err(ProblemError::Invalid(
-                    "the redundant transcription takes a point target or none".into(),
+                    "the redundant transcription takes one point target or none".into(),
                 ))
             }
         };

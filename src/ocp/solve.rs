@@ -2,7 +2,7 @@
 use super::criteria::{criterion_by_name, Context, Criterion};
 use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
 use super::iterate::Iterate;
-use super::problem::{OptimalControlProblem, ProblemError, Target};
+use super::problem::{OptimalControlProblem, ProblemError};
 use super::transcription::Transcription;
 use crate::ipopt::{self, CallbackTimes, IterationRecord, Settings, Solver, Status};
 use thiserror::Error;
@@ -300,10 +300,7 @@ pub fn evaluate_criteria(
         system: &problem.system,
         dynamics: &dynamics,
     };
-    let point = match &problem.target {
-        Target::Point { point, .. } => Some(point),
-        _ => None,
-    };
+    let point = problem.target.first_point();
     names
         .iter()
         .filter_map(|name| {

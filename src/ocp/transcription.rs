@@ -32,14 +32,23 @@ struct DynamicsRows {
     first_row: usize,
 }
 
+/// One body point's target rows.
+#[derive(Clone, Debug)]
+struct PointRows {
+    point: BodyPoint,
+    position: Vector3<f64>,
+    components: Vec<usize>,
+    first_row: usize,
+}
+
 /// The final condition's rows.
 #[derive(Clone, Debug)]
 enum FinalRows {
     None,
-    Point {
-        point: BodyPoint,
-        position: Vector3<f64>,
-        components: Vec<usize>,
+    /// Body points at target positions: the rows of each point's moving components, one
+    /// point after the other from `first_row`.
+    Points {
+        targets: Vec<PointRows>,
         first_row: usize,
     },
     Configuration {
@@ -141,16 +150,20 @@ impl Transcription {
                 row += d;
                 f
             }
-            Target::Point { point, position } => {
-                let components = moving_components(&problem, point, position)?;
-                let f = FinalRows::Point {
-                    point: point.clone(),
-                    position: *position,
-                    components: components.clone(),
-                    first_row: row,
-                };
-                row += components.len();
-                f
+            Target::Point { .. } | Target::Points(_) => {
+                let first_row = row;
+                let mut targets = Vec::new();
+                for (point, position) in problem.target.points() {
+                    let components = moving_components(&problem, point, position)?;
+                    targets.push(PointRows {
+                        point: point.clone(),
+                        position: *position,
+                        first_row: row,
+                        components: components.clone(),
+                    });
+                    row += components.len();
+                }
+                FinalRows::Points { targets, first_row }
             }
         };
         let mut t = Transcription {
@@ -241,11 +254,21 @@ impl Transcription {
         Iterate::from_x(&self.problem, &self.layout, x)
     }
 
-    /// The final-condition components handed to Ipopt (0 = x, 1 = y, 2 = z), for a point
-    /// target.
+    /// The final-condition components handed to Ipopt (0 = x, 1 = y, 2 = z) of the first
+    /// target point.
     pub fn target_components(&self) -> Vec<usize> {
+        self.target_components_of_all()
+            .into_iter()
+            .next()
+            .unwrap_or_default()
+    }
+
+    /// The components handed to Ipopt of every target point, in target order.
+    pub fn target_components_of_all(&self) -> Vec<Vec<usize>> {
         match &self.final_rows {
-            FinalRows::Point { components, .. } => components.clone(),
+            FinalRows::Points { targets, .. } => {
+                targets.iter().map(|t| t.components.clone()).collect()
+            }
             _ => Vec::new(),
         }
     }
@@ -288,7 +311,12 @@ impl Transcription {
             .fold(0.0f64, f64::max);
         let f_ref = f0.max(sensitivity);
         let target = match &self.final_rows {
-            FinalRows::Point { position, .. } => 1.0 / position.norm().max(1e-2),
+            FinalRows::Points { targets, .. } => {
+                1.0 / targets
+                    .iter()
+                    .map(|t| t.position.norm())
+                    .fold(1e-2, f64::max)
+            }
             _ => 1.0,
         };
         ScalingFactors {
@@ -321,15 +349,14 @@ impl Transcription {
                     g[first_row + i] = it.u[self.layout.intervals][i] - u[i];
                 }
             }
-            FinalRows::Point {
-                point,
-                position,
-                components,
-                first_row,
-            } => {
-                let x = point.position(it.nodes[self.layout.intervals].q.as_slice());
-                for (r, &c) in components.iter().enumerate() {
-                    g[first_row + r] = x[c] - position[c];
+            FinalRows::Points { targets, .. } => {
+                for t in targets {
+                    let x = t
+                        .point
+                        .position(it.nodes[self.layout.intervals].q.as_slice());
+                    for (r, &c) in t.components.iter().enumerate() {
+                        g[t.first_row + r] = x[c] - t.position[c];
+                    }
                 }
             }
         }
@@ -356,11 +383,11 @@ impl Transcription {
         match &self.final_rows {
             FinalRows::None => {}
             FinalRows::Configuration { first_row, .. } => out.push((*first_row, d, "target")),
-            FinalRows::Point {
-                components,
-                first_row,
-                ..
-            } => out.push((*first_row, components.len(), "target")),
+            FinalRows::Points { targets, first_row } => out.push((
+                *first_row,
+                targets.iter().map(|t| t.components.len()).sum(),
+                "target",
+            )),
         }
         out
     }
@@ -370,7 +397,7 @@ impl Transcription {
             return 1.0;
         }
         match &self.final_rows {
-            FinalRows::Point { first_row, .. } if row >= *first_row => self.scaling.target,
+            FinalRows::Points { first_row, .. } if row >= *first_row => self.scaling.target,
             FinalRows::Configuration { first_row, .. } if row >= *first_row => 1.0,
             _ => self.scaling.dynamics,
         }
@@ -406,16 +433,13 @@ impl Transcription {
                     emit(first_row + i, Var::U(n, i), 1.0);
                 }
             }
-            FinalRows::Point {
-                point,
-                components,
-                first_row,
-                ..
-            } => {
-                let jac = point.jacobian(&it.nodes[n]);
-                for (r, &c) in components.iter().enumerate() {
-                    for j in 0..jac.ncols() {
-                        emit(first_row + r, Var::U(n, j), jac[(c, j)]);
+            FinalRows::Points { targets, .. } => {
+                for t in targets {
+                    let jac = t.point.jacobian(&it.nodes[n]);
+                    for (r, &c) in t.components.iter().enumerate() {
+                        for j in 0..jac.ncols() {
+                            emit(t.first_row + r, Var::U(n, j), jac[(c, j)]);
+                        }
                     }
                 }
             }
@@ -454,20 +478,16 @@ impl Transcription {
                 add_u_block(sink, n1, n2, &block, 1.0);
             }
         }
-        if let FinalRows::Point {
-            point,
-            components,
-            first_row,
-            ..
-        } = &self.final_rows
-        {
+        if let FinalRows::Points { targets, .. } = &self.final_rows {
             let n = self.layout.intervals;
-            let mut w = Vector3::zeros();
-            for (r, &c) in components.iter().enumerate() {
-                w[c] = lambda[first_row + r];
+            for t in targets {
+                let mut w = Vector3::zeros();
+                for (r, &c) in t.components.iter().enumerate() {
+                    w[c] = lambda[t.first_row + r];
+                }
+                let block = t.point.hessian_contracted(&it.nodes[n], &w);
+                add_u_block(sink, n, n, &block, 1.0);
             }
-            let block = point.hessian_contracted(&it.nodes[n], &w);
-            add_u_block(sink, n, n, &block, 1.0);
         }
     }
 

@@ -5,7 +5,7 @@
 use crate::ipopt::IterationRecord;
 use crate::ocp::checks::Residuals;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
-use crate::ocp::{OptimalControlProblem, Target, CRITERION_NAMES};
+use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -139,23 +139,23 @@ impl SolutionFile {
         let it = &solution.trajectory;
         let n = it.intervals();
         let dt = it.dt;
-        let tip: Vec<Vec<f64>> = match &problem.target {
-            Target::Point { point, .. } => it
+        let tip: Vec<Vec<f64>> = match problem.target.first_point() {
+            Some(point) => it
                 .nodes
                 .iter()
                 .map(|node| point.position(node.q.as_slice()).as_slice().to_vec())
                 .collect(),
-            _ => Vec::new(),
+            None => Vec::new(),
         };
-        let (jerk_t, jerk) = match &problem.target {
-            Target::Point { point, .. } => {
+        let (jerk_t, jerk) = match problem.target.first_point() {
+            Some(point) => {
                 let js = crate::ocp::criteria::point_jerks(point, it);
                 (
                     (0..js.len()).map(|k| (k as f64 - 0.5) * dt).collect(),
                     js.iter().map(|j| j.norm()).collect(),
                 )
             }
-            _ => (Vec::new(), Vec::new()),
+            None => (Vec::new(), Vec::new()),
         };
         let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
         let momentum = it.momenta(&dynamics);

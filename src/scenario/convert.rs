@@ -623,6 +623,69 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             }
         },
     };
+    let target = match (&spec.targets, target) {
+        (None, target) => target,
+        (Some(_), t) if !matches!(t, Target::None) => {
+            return Err(ctx.err(
+                "targets",
+                "the scenario has both [target] and [[targets]]",
+                "keep one of them",
+            ))
+        }
+        (Some(list), _) if list.is_empty() => {
+            return Err(ctx.err(
+                "targets",
+                "the list of targets is empty",
+                "give at least one [[targets]] entry",
+            ))
+        }
+        (Some(list), _) => {
+            let mut points = Vec::new();
+            for (i, t) in list.iter().enumerate() {
+                let f = |s: &str| format!("targets[{i}].{s}");
+                if t.configuration_deg.is_some() {
+                    return Err(ctx.err(
+                        f("configuration_deg"),
+                        "a [[targets]] entry is a point target",
+                        "give `body` and `position`",
+                    ));
+                }
+                let pos = t.position.ok_or_else(|| {
+                    ctx.err(
+                        f("position"),
+                        "missing the target position",
+                        "add `position = [x, y, z]` [m]",
+                    )
+                })?;
+                let (k, p) =
+                    point_of(&f("body"), &f("point"), &t.body, &t.point)?.ok_or_else(|| {
+                        ctx.err(
+                            f("body"),
+                            "a position target needs the body that carries the point",
+                            "add `body = \"NAME\"`",
+                        )
+                    })?;
+                let position = Vector3::from(ctx.finite(f("position"), pos)?);
+                let point = BodyPoint::new(&system, k, &p);
+                let (base, reach, base_joint) = chain_reach(&system, &point);
+                let dist = (position - base).norm();
+                if !(dist.is_finite() && reach.is_finite()) || dist > reach * (1.0 + 1e-12) {
+                    return Err(ctx.err(
+                        f("position"),
+                        format!(
+                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m",
+                            num(dist),
+                            spec.bodies[k].name
+                        ),
+                        format!("move the target within {reach:.6} m of {:?} m", base.as_slice()),
+                    ));
+                }
+                reach_of_target = Some(reach_of_target.map_or(reach, |r: f64| r.max(reach)));
+                points.push((point, position));
+            }
+            Target::Points(points)
+        }
+    };
     let point = match point_of(
         "criterion.jerk_body",
         "criterion.jerk_point",
@@ -630,10 +693,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         &spec.criterion.jerk_point,
     )? {
         Some((k, p)) => Some(BodyPoint::new(&system, k, &p)),
-        None => match &target {
-            Target::Point { point, .. } => Some(point.clone()),
-            _ => None,
-        },
+        None => target.first_point().cloned(),
     };
     let criterion = criterion_from_spec(&ctx, &spec.criterion, point.as_ref())?;
     let options = solve_options(&ctx, &spec.solver)?;
@@ -659,7 +719,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         let r = reachability(&problem);
         if !r.reachable {
             return Err(ctx.err(
-                "target.position",
+                if spec.targets.is_some() { "targets" } else { "target.position" },
                 format!(
                     "cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (at u = {:?} deg; the chain's reach is {reach:.6} m)",
                     r.distance,
@@ -834,7 +894,7 @@ impl Reachability {
 /// the middle of the bounds; the closer result counts. Problems without a point target
 /// are reachable.
 pub fn reachability(problem: &OptimalControlProblem) -> Reachability {
-    if !matches!(problem.target, Target::Point { .. }) {
+    if problem.target.points().is_empty() {
         let (posture, _) = inverse_kinematics(problem, &problem.initial.u);
         return Reachability {
             posture,

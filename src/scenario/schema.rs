@@ -26,6 +26,9 @@ pub struct ScenarioFile {
     pub boundary: BoundarySpec,
     /// Final condition (none: free end).
     pub target: Option<TargetSpec>,
+    /// Several point targets at once (`[[targets]]`, each with `body`, `position` and
+    /// optionally `point`), e.g. one per fingertip of a hand; instead of `[target]`.
+    pub targets: Option<Vec<TargetSpec>>,
     /// Defaults for the joint torques.
     #[serde(default)]
     pub controls: ControlsSpec,
