@@ -33,6 +33,7 @@ impl ProblemBuilder {
                 joint_bounds: vec![(-inf, inf); d],
                 torque_bounds: vec![(-inf, inf); d],
                 criterion: Criterion { terms: Vec::new() },
+                path_constraints: Vec::new(),
             },
             criterion: Some("min_effort".into()),
         }

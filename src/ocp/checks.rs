@@ -18,6 +18,9 @@ pub struct Residuals {
     pub bound_violation: f64,
     /// max |g(q_n)| over all nodes.
     pub holonomic: f64,
+    /// Largest violation of the workspace (path) constraints \[m\] (0: they hold).
+    #[serde(default)]
+    pub path: f64,
 }
 
 /// The residuals of `it` for the problem of `nlp`.
@@ -30,6 +33,7 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
         target: 0.0,
         bound_violation: 0.0,
         holonomic: 0.0,
+        path: nlp.path_violation(it),
     };
     for (first, count, kind) in nlp.row_groups() {
         let rows = &g[first..first + count];
@@ -38,6 +42,7 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
             "del" => r.del_max = r.del_max.max(amax),
             "initial_momentum" => r.initial_momentum = amax,
             "final_momentum" => r.final_momentum = amax,
+            "path" => {}
             _ => r.target = rows.iter().map(|v| v * v).sum::<f64>().sqrt(),
         }
     }

@@ -45,5 +45,6 @@ pub fn index_finger_problem(criterion: &str, intervals: usize) -> Option<Optimal
             .collect(),
         torque_bounds: vec![(-FINGER_TORQUE_BOUND, FINGER_TORQUE_BOUND); 3],
         criterion: Criterion::single(term),
+        path_constraints: Vec::new(),
     })
 }

@@ -17,6 +17,8 @@ pub mod variables;
 
 pub use criteria::{criterion_by_name, CostTerm, Criterion, CRITERION_NAMES, PAPER_CRITERIA};
 pub use iterate::Iterate;
-pub use problem::{InitialConfiguration, OptimalControlProblem, ProblemError, Target};
+pub use problem::{
+    InitialConfiguration, OptimalControlProblem, PathConstraint, ProblemError, Target,
+};
 pub use transcription::{ScalingFactors, Transcription};
 pub use variables::{Layout, Var};

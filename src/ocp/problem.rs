@@ -71,6 +71,23 @@ pub struct OptimalControlProblem {
     pub torque_bounds: Vec<(f64, f64)>,
     /// What to minimise.
     pub criterion: Criterion,
+    /// Workspace constraints on body points at every node n = 1..N.
+    pub path_constraints: Vec<PathConstraint>,
+}
+
+/// A workspace constraint lower <= a . x(u_n) <= upper on a body point x at every node
+/// n = 1..N: a half-space (a point above a table: a = e_z, lower = table height) or,
+/// three at a time, a box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathConstraint {
+    /// The constrained point.
+    pub point: BodyPoint,
+    /// The direction a (a unit normal for a half-space).
+    pub direction: Vector3<f64>,
+    /// Lower bound of a . x \[m\] (may be -inf).
+    pub lower: f64,
+    /// Upper bound of a . x \[m\] (may be +inf).
+    pub upper: f64,
 }
 
 /// Why a problem is not well formed.
@@ -152,6 +169,18 @@ impl OptimalControlProblem {
             if !(u.is_finite() && lo <= u && u <= hi) {
                 return Err(ProblemError::Invalid(format!(
                     "initial angle {i} = {u} lies outside its bounds [{lo}, {hi}]"
+                )));
+            }
+        }
+        for (i, c) in self.path_constraints.iter().enumerate() {
+            let n = c.direction.norm();
+            if !(n.is_finite() && n > 0.0)
+                || c.lower.is_nan()
+                || c.upper.is_nan()
+                || c.lower > c.upper
+            {
+                return Err(ProblemError::Invalid(format!(
+                    "path constraint {i}: needs a finite nonzero direction and lower <= upper"
                 )));
             }
         }

@@ -32,6 +32,14 @@ struct DynamicsRows {
     first_row: usize,
 }
 
+/// One path-constraint row: lower <= a . x(u_n) <= upper.
+#[derive(Clone, Debug)]
+struct PathRow {
+    constraint: usize,
+    node: usize,
+    row: usize,
+}
+
 /// One body point's target rows.
 #[derive(Clone, Debug)]
 struct PointRows {
@@ -78,6 +86,7 @@ pub struct Transcription {
     layout: Layout,
     dynamics_rows: Vec<DynamicsRows>,
     final_rows: FinalRows,
+    path_rows: Vec<PathRow>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
     hessian_structure: Vec<(usize, usize)>,
@@ -166,7 +175,31 @@ impl Transcription {
                 FinalRows::Points { targets, first_row }
             }
         };
+        // Workspace constraints at n = 1..N; a direction along which the point never moves
+        // is checked once and not handed to Ipopt.
+        let mut path_rows = Vec::new();
+        for (c, pc) in problem.path_constraints.iter().enumerate() {
+            let (moving, v) = moving_direction(&problem, &pc.point, &pc.direction);
+            if !moving {
+                if v < pc.lower || v > pc.upper {
+                    return Err(ProblemError::Invalid(format!(
+                        "path constraint {c}: a . x = {v} for every configuration, outside [{}, {}]",
+                        pc.lower, pc.upper
+                    )));
+                }
+                continue;
+            }
+            for node in 1..=n {
+                path_rows.push(PathRow {
+                    constraint: c,
+                    node,
+                    row,
+                });
+                row += 1;
+            }
+        }
         let mut t = Transcription {
+            path_rows,
             scaling: ScalingFactors {
                 objective: 1.0,
                 dynamics: 1.0,
@@ -360,7 +393,27 @@ impl Transcription {
                 }
             }
         }
+        for pr in &self.path_rows {
+            let pc = &self.problem.path_constraints[pr.constraint];
+            g[pr.row] = pc
+                .direction
+                .dot(&pc.point.position(it.nodes[pr.node].q.as_slice()));
+        }
         g
+    }
+
+    /// The largest violation of the path constraints along the trajectory (0: all hold).
+    pub fn path_violation(&self, it: &Iterate) -> f64 {
+        self.path_rows
+            .iter()
+            .map(|pr| {
+                let pc = &self.problem.path_constraints[pr.constraint];
+                let v = pc
+                    .direction
+                    .dot(&pc.point.position(it.nodes[pr.node].q.as_slice()));
+                (pc.lower - v).max(v - pc.upper).max(0.0)
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Which rows are the DEL rows, momentum rows and final rows: (first row, count, kind).
@@ -389,12 +442,18 @@ impl Transcription {
                 "target",
             )),
         }
+        if let Some(first) = self.path_rows.first() {
+            out.push((first.row, self.path_rows.len(), "path"));
+        }
         out
     }
 
     fn row_scale(&self, row: usize) -> f64 {
         if !self.use_scaling {
             return 1.0;
+        }
+        if self.path_rows.first().is_some_and(|p| row >= p.row) {
+            return self.scaling.target;
         }
         match &self.final_rows {
             FinalRows::Points { first_row, .. } if row >= *first_row => self.scaling.target,
@@ -444,6 +503,13 @@ impl Transcription {
                 }
             }
         }
+        for pr in &self.path_rows {
+            let pc = &self.problem.path_constraints[pr.constraint];
+            let jac = pc.point.jacobian(&it.nodes[pr.node]).transpose() * pc.direction;
+            for (j, v) in jac.iter().enumerate() {
+                emit(pr.row, Var::U(pr.node, j), *v);
+            }
+        }
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
@@ -489,6 +555,13 @@ impl Transcription {
                 add_u_block(sink, n, n, &block, 1.0);
             }
         }
+        for pr in &self.path_rows {
+            let pc = &self.problem.path_constraints[pr.constraint];
+            let block = pc
+                .point
+                .hessian_contracted(&it.nodes[pr.node], &(pc.direction * lambda[pr.row]));
+            add_u_block(sink, pr.node, pr.node, &block, 1.0);
+        }
     }
 
     fn cached(&mut self, x: &[f64]) -> &Iterate {
@@ -509,16 +582,9 @@ impl Transcription {
     }
 }
 
-/// The components of a point target that depend on u (sampled at the start, at u = 0 and
-/// at seeded random configurations within the bounds); a component that never moves must
-/// already sit at its target.
-fn moving_components(
-    problem: &OptimalControlProblem,
-    point: &BodyPoint,
-    position: &Vector3<f64>,
-) -> Result<Vec<usize>, ProblemError> {
-    use crate::mechanics::NodalKinematics;
-    let d = problem.dofs();
+/// The configurations at which a point's motion is sampled: u_0 and seeded random
+/// configurations within the bounds.
+fn sample_configurations(problem: &OptimalControlProblem) -> Vec<Vec<f64>> {
     let mut samples = vec![problem.initial.u.clone()];
     let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
     for _ in 0..8 {
@@ -537,33 +603,50 @@ fn moving_components(
                 .collect(),
         );
     }
-    let mut moving = [false; 3];
-    let mut first: Option<Vector3<f64>> = None;
-    for u in &samples {
-        debug_assert_eq!(u.len(), d);
-        let node = NodalKinematics::new(&problem.system, u);
-        let x = point.position(node.q.as_slice());
-        let jac = point.jacobian(&node);
-        for c in 0..3 {
-            let changes = first.map(|f| (f[c] - x[c]).abs() > 1e-14).unwrap_or(false);
-            if changes || jac.row(c).amax() > 1e-14 {
-                moving[c] = true;
-            }
+    samples
+}
+
+/// Whether a . x(u) depends on u (at the sampled configurations), and its value at u_0.
+fn moving_direction(
+    problem: &OptimalControlProblem,
+    point: &BodyPoint,
+    a: &Vector3<f64>,
+) -> (bool, f64) {
+    use crate::mechanics::NodalKinematics;
+    let mut first = None;
+    let mut moving = false;
+    for u in sample_configurations(problem) {
+        let node = NodalKinematics::new(&problem.system, &u);
+        let v = a.dot(&point.position(node.q.as_slice()));
+        let slope = (point.jacobian(&node).transpose() * a).amax();
+        if slope > 1e-14 || first.is_some_and(|f: f64| (f - v).abs() > 1e-14) {
+            moving = true;
         }
-        first.get_or_insert(x);
+        first.get_or_insert(v);
     }
-    let x = first.expect("at least one sample");
+    (moving, first.expect("at least one sample"))
+}
+
+/// The components of a point target that depend on u (sampled at the start and at seeded
+/// random configurations within the bounds); a component that never moves must already
+/// sit at its target.
+fn moving_components(
+    problem: &OptimalControlProblem,
+    point: &BodyPoint,
+    position: &Vector3<f64>,
+) -> Result<Vec<usize>, ProblemError> {
     let mut kept = Vec::new();
     for c in 0..3 {
-        if moving[c] {
+        let (moving, x) = moving_direction(problem, point, &Vector3::ith(c, 1.0));
+        if moving {
             kept.push(c);
-        } else if (x[c] - position[c]).abs() > 1e-12 {
+        } else if (x - position[c]).abs() > 1e-12 {
             return Err(ProblemError::Invalid(format!(
                 "target component {} = {} cannot be reached: the point's {} coordinate is {} for every configuration",
                 ["x", "y", "z"][c],
                 position[c],
                 ["x", "y", "z"][c],
-                x[c]
+                x
             )));
         }
     }
@@ -603,6 +686,11 @@ impl Problem for Transcription {
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
         g_l.fill(0.0);
         g_u.fill(0.0);
+        for pr in &self.path_rows {
+            let pc = &self.problem.path_constraints[pr.constraint];
+            g_l[pr.row] = pc.lower;
+            g_u[pr.row] = pc.upper;
+        }
     }
 
     fn initial_point(&self, x: &mut [f64]) {

@@ -10,7 +10,7 @@ use crate::mechanics::{
 use crate::ocp::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
 use crate::ocp::initial_guess::inverse_kinematics;
 use crate::ocp::solve::SolveOptions;
-use crate::ocp::{InitialConfiguration, OptimalControlProblem, Target};
+use crate::ocp::{InitialConfiguration, OptimalControlProblem, PathConstraint, Target};
 use nalgebra::{Matrix3, Vector3};
 
 /// A scenario ready to solve.
@@ -696,6 +696,78 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         None => target.first_point().cloned(),
     };
     let criterion = criterion_from_spec(&ctx, &spec.criterion, point.as_ref())?;
+    let mut path_constraints = Vec::new();
+    for (i, c) in spec.path_constraints.iter().flatten().enumerate() {
+        let f = |s: &str| format!("path_constraints[{i}].{s}");
+        let (k, p) = point_of(&f("body"), &f("point"), &Some(c.body.clone()), &c.point)?
+            .expect("a body name is given");
+        let point = BodyPoint::new(&system, k, &p);
+        match (c.normal, c.offset, c.lower, c.upper) {
+            (Some(n), Some(o), None, None) => {
+                let n = Vector3::from(ctx.finite(f("normal"), n)?);
+                if n.norm() < 1e-12 {
+                    return Err(ctx.err(
+                        f("normal"),
+                        "is the zero vector",
+                        "give the half-space's normal",
+                    ));
+                }
+                if !o.is_finite() {
+                    return Err(ctx.err(
+                        f("offset"),
+                        format!("must be finite, got {}", num(o)),
+                        "give the plane's offset [m]",
+                    ));
+                }
+                let norm = n.norm();
+                path_constraints.push(PathConstraint {
+                    point,
+                    direction: n / norm,
+                    lower: o / norm,
+                    upper: f64::INFINITY,
+                });
+            }
+            (None, None, lo, hi) if lo.is_some() || hi.is_some() => {
+                let lo = lo.unwrap_or([f64::NEG_INFINITY; 3]);
+                let hi = hi.unwrap_or([f64::INFINITY; 3]);
+                for a in 0..3 {
+                    if lo[a].is_nan()
+                        || hi[a].is_nan()
+                        || lo[a] > hi[a]
+                        || lo[a] == f64::INFINITY
+                        || hi[a] == f64::NEG_INFINITY
+                    {
+                        return Err(ctx.err(
+                            f("lower"),
+                            format!(
+                                "component {a}: lower {} and upper {} do not bound a box",
+                                num(lo[a]),
+                                num(hi[a])
+                            ),
+                            "give lower <= upper per component",
+                        ));
+                    }
+                    if lo[a].is_finite() || hi[a].is_finite() {
+                        let mut e = Vector3::zeros();
+                        e[a] = 1.0;
+                        path_constraints.push(PathConstraint {
+                            point: point.clone(),
+                            direction: e,
+                            lower: lo[a],
+                            upper: hi[a],
+                        });
+                    }
+                }
+            }
+            _ => {
+                return Err(ctx.err(
+                    format!("path_constraints[{i}]"),
+                    "needs either `normal` and `offset` (a half-space) or `lower`/`upper` (a box)",
+                    "give one of the two forms",
+                ))
+            }
+        }
+    }
     let options = solve_options(&ctx, &spec.solver)?;
     let problem = OptimalControlProblem {
         system,
@@ -711,6 +783,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         joint_bounds: lower.into_iter().zip(upper).collect(),
         torque_bounds: tlo.into_iter().zip(thi).collect(),
         criterion,
+        path_constraints,
     };
     problem
         .validate()

@@ -29,6 +29,8 @@ pub struct ScenarioFile {
     /// Several point targets at once (`[[targets]]`, each with `body`, `position` and
     /// optionally `point`), e.g. one per fingertip of a hand; instead of `[target]`.
     pub targets: Option<Vec<TargetSpec>>,
+    /// Workspace constraints on body points at every node (`[[path_constraints]]`).
+    pub path_constraints: Option<Vec<PathConstraintSpec>>,
     /// Defaults for the joint torques.
     #[serde(default)]
     pub controls: ControlsSpec,
@@ -244,4 +246,23 @@ pub struct SolverSpec {
     /// Any further Ipopt option by name.
     #[serde(default)]
     pub options: BTreeMap<String, toml::Value>,
+}
+
+/// A workspace constraint on a body point at every node: a half-space
+/// (`normal . x >= offset`) or a box (`lower <= x <= upper`, componentwise).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathConstraintSpec {
+    /// Body carrying the point.
+    pub body: String,
+    /// The point in the body's geometry frame \[m\] (default: its distal end).
+    pub point: Option<[f64; 3]>,
+    /// Half-space: its normal (pointing into the allowed side).
+    pub normal: Option<[f64; 3]>,
+    /// Half-space: normal . x >= offset \[m\] (normal a unit vector after normalisation).
+    pub offset: Option<f64>,
+    /// Box: lower corner \[m\] (-inf allowed).
+    pub lower: Option<[f64; 3]>,
+    /// Box: upper corner \[m\] (+inf allowed).
+    pub upper: Option<[f64; 3]>,
 }

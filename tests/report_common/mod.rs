@@ -94,6 +94,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             target: 1e-13,
             bound_violation: 0.0,
             holonomic: 0.0,
+            path: 0.0,
         },
         starts: Starts {
             tried: 1,
