@@ -50,12 +50,28 @@ fn inconsistent_arrays_are_named() {
 
 #[test]
 fn a_malformed_value_is_located() {
-    // serde_json names the line and column (not the field) of a value of the wrong type.
+    // A value of the wrong type: the message names the field, the line and the column.
     let text = json_without("tau").replacen('{', "{\n  \"tau\": \"oops\",", 1);
     let msg = SolutionFile::parse(&text, "sol.json")
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("line 2"), "{msg}");
+    assert!(
+        msg.contains("line 2") && msg.contains("field `tau`"),
+        "{msg}"
+    );
+    // Deep inside an array too.
+    let mut s = synthetic("min_jerk", 3, 10);
+    s.u[4][1] = 0.123456789;
+    let text = serde_json::to_string_pretty(&s)
+        .unwrap()
+        .replacen("0.123456789", "\"x\"", 1);
+    let msg = SolutionFile::parse(&text, "sol.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("field `u`") && msg.contains("sol.json"),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -231,11 +231,18 @@ impl SolutionFile {
 
     /// Parses and checks the text of a solution file; `path` names it in errors.
     pub fn parse(text: &str, path: &str) -> Result<Self, SolutionFileError> {
-        let file: SolutionFile =
-            serde_json::from_str(text).map_err(|e| SolutionFileError::Format {
+        let file: SolutionFile = serde_json::from_str(text).map_err(|e| {
+            let field = top_level_field_at(text, e.line(), e.column());
+            SolutionFileError::Format {
                 path: path.to_string(),
-                message: e.to_string(),
-            })?;
+                message: match field {
+                    Some(f) if !e.to_string().contains(&format!("`{f}`")) => {
+                        format!("field `{f}`: {e}")
+                    }
+                    _ => e.to_string(),
+                },
+            }
+        })?;
         file.check(path)?;
         Ok(file)
     }
@@ -283,6 +290,37 @@ impl SolutionFile {
         }
         Ok(())
     }
+}
+
+/// The top-level field of a JSON object whose value contains the position (1-based line
+/// and column, as serde_json reports them): the last key read at depth 1 before it.
+fn top_level_field_at(text: &str, line: usize, column: usize) -> Option<String> {
+    let offset: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum::<usize>()
+        + column.saturating_sub(1);
+    let bytes = text.as_bytes();
+    let (mut depth, mut i, mut key, mut last_string) = (0usize, 0usize, None, None);
+    while i < bytes.len().min(offset + 1) {
+        match bytes[i] {
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                last_string = text.get(start..i.min(bytes.len())).map(str::to_string);
+            }
+            b':' if depth == 1 => key = last_string.take(),
+            b'{' | b'[' => depth += 1,
+            b'}' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    key
 }
 
 fn history_row(r: &IterationRecord) -> HistoryRow {
