@@ -161,6 +161,7 @@ fn kind(k: &JointKind) -> String {
             format!("universal about {} then {}", v(first), v(second))
         }
         JointKind::Spherical => "spherical".into(),
+        JointKind::Free => "free".into(),
         JointKind::Fixed => "fixed".into(),
     }
 }

@@ -81,6 +81,9 @@ impl MultibodySystem {
             }
         }
         for joint in self.joints() {
+            if matches!(joint.kind, JointKind::Free) {
+                continue;
+            }
             let gap = self.parent_joint_point(q, joint) - self.child_joint_point(q, joint);
             for i in 0..3 {
                 g[r] = gap[i];
@@ -108,7 +111,7 @@ impl MultibodySystem {
                         r += 1;
                     }
                 }
-                JointKind::Spherical => {}
+                JointKind::Spherical | JointKind::Free => {}
             }
         }
         debug_assert_eq!(r, self.constraint_count());
@@ -144,8 +147,10 @@ impl MultibodySystem {
     /// G(q) P(q) = 0 and full column rank.
     ///
     /// Column of a joint axis w (world vector; parent-fixed for revolute and first
-    /// universal axes, child-fixed for the second universal axis, e_x, e_y, e_z for a
-    /// spherical joint) through the joint point x_J: for every body b moved by the joint,
+    /// universal axes, child-fixed for the second universal axis, the child's geometry
+    /// axes for a spherical or free joint, so that P^T f are body-frame torques) through
+    /// the joint point x_J (a free joint's three translation columns come first:
+    /// dphi_b = e_a of the parent): for every body b moved by the joint,
     /// dphi_b = w x (phi_b - x_J) and dd_I^b = w x d_I^b (Betsch and Leyendecker's
     /// null space method, the twist of a rotation about the joint axis).
     pub fn null_space<T: Real>(&self, q: &[T]) -> DMatrix<T> {
@@ -158,15 +163,31 @@ impl MultibodySystem {
                     self.parent_direction(q, joint, first),
                     self.child_direction(q, joint, second),
                 ],
-                JointKind::Spherical => vec![
-                    Vector3::x().map(constant::<T>),
-                    Vector3::y().map(constant::<T>),
-                    Vector3::z().map(constant::<T>),
+                JointKind::Spherical | JointKind::Free => vec![
+                    self.child_direction(q, joint, &Vector3::x()),
+                    self.child_direction(q, joint, &Vector3::y()),
+                    self.child_direction(q, joint, &Vector3::z()),
                 ],
                 JointKind::Fixed => vec![],
             };
+            // A free joint's translations first: every body it moves shifts along the
+            // parent's axes (world axes for the base).
+            let rotation_offset = if matches!(joint.kind, JointKind::Free) {
+                for a in 0..3 {
+                    let w = self.parent_direction(q, joint, &Vector3::ith(a, 1.0));
+                    let col = self.dof_offset(j) + a;
+                    for &b in self.subtree(j) {
+                        for i in 0..3 {
+                            p[(BODY_COORDINATES * b + i, col)] = w[i];
+                        }
+                    }
+                }
+                3
+            } else {
+                0
+            };
             for (a, w) in axes.iter().enumerate() {
-                let col = self.dof_offset(j) + a;
+                let col = self.dof_offset(j) + rotation_offset + a;
                 let wx = cross_matrix(w);
                 for &b in self.subtree(j) {
                     let o = BODY_COORDINATES * b;

@@ -25,6 +25,9 @@ pub enum JointKind {
     Spherical,
     /// The child is welded to the parent; 6 constraints.
     Fixed,
+    /// No constraint at all: a free body (translation of the joint point in the parent's
+    /// frame, then a rotation vector); 6 degrees of freedom, no joint constraint.
+    Free,
 }
 
 impl JointKind {
@@ -35,6 +38,7 @@ impl JointKind {
             JointKind::Universal { .. } => 2,
             JointKind::Spherical => 3,
             JointKind::Fixed => 0,
+            JointKind::Free => 6,
         }
     }
 

@@ -3,7 +3,9 @@
 //!
 //! The generalised coordinates u are the relative joint angles, joint by joint in the
 //! system's joint order: one per revolute joint, two per universal joint (first axis,
-//! then second), three per spherical joint (a rotation vector, the exponential map), none
+//! then second), three per spherical joint (a rotation vector, the exponential map), six
+//! per free joint (a translation of the joint point in the parent's frame, then a rotation
+//! vector), none
 //! for a fixed joint. The geometry frame of a child is rotated against its parent's by
 //! R_rel(u): Rot(a, u) for a revolute joint, Rot(a_1, u_1) Rot(a_2, u_2) for a universal
 //! joint, exp(\[theta\]x) for a spherical one. F fulfils g(F(u)) = 0 identically, and
@@ -99,7 +101,10 @@ impl MultibodySystem {
                 None => (Matrix3::identity(), Vector3::zeros()),
                 Some(p) => (rot[p], origin[p]),
             };
-            let joint_point = o_p + r_p * joint.parent_point.map(constant::<T>);
+            let mut joint_point = o_p + r_p * joint.parent_point.map(constant::<T>);
+            if matches!(joint.kind, JointKind::Free) {
+                joint_point += r_p * Vector3::new(u[off], u[off + 1], u[off + 2]);
+            }
             let r_rel = match &joint.kind {
                 JointKind::Revolute { axis } => axis_rotation(axis, u[off]),
                 JointKind::Universal { first, second } => {
@@ -109,6 +114,9 @@ impl MultibodySystem {
                     rotation_vector(&Vector3::new(u[off], u[off + 1], u[off + 2]))
                 }
                 JointKind::Fixed => Matrix3::identity(),
+                JointKind::Free => {
+                    rotation_vector(&Vector3::new(u[off + 3], u[off + 4], u[off + 5]))
+                }
             };
             let r_k = r_p * r_rel;
             let k = joint.child;
@@ -169,6 +177,15 @@ impl MultibodySystem {
                     u[off..off + 3].copy_from_slice(theta.as_slice());
                 }
                 JointKind::Fixed => {}
+                JointKind::Free => {
+                    // x_J(child) = o_p + R_p (s_p + t).
+                    let x_child = self.child_joint_point(q, joint);
+                    let x_parent = self.parent_joint_point(q, joint);
+                    let t = r_p.transpose() * (x_child - x_parent);
+                    u[off..off + 3].copy_from_slice(t.as_slice());
+                    let theta = rotation_log(&r_rel);
+                    u[off + 3..off + 6].copy_from_slice(theta.as_slice());
+                }
             }
         }
         u

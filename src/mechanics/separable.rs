@@ -21,7 +21,7 @@ pub(crate) fn applies(system: &MultibodySystem) -> bool {
     system
         .joints()
         .iter()
-        .all(|j| !matches!(j.kind, JointKind::Spherical))
+        .all(|j| !matches!(j.kind, JointKind::Spherical | JointKind::Free))
 }
 
 /// d^m/dt^m Rot(a, t) for a unit axis a.
@@ -85,7 +85,7 @@ impl Derivatives {
                     u32::from(alpha[off]) + u32::from(alpha[off + 1]),
                 ),
                 JointKind::Fixed => (Matrix3::identity(), 0),
-                JointKind::Spherical => unreachable!("checked by applies()"),
+                JointKind::Spherical | JointKind::Free => unreachable!("checked by applies()"),
             };
             let k = joint.child;
             let r_k = r_p * r_rel;

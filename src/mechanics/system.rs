@@ -330,7 +330,7 @@ fn normalise_axes(joint: &mut Joint) -> Result<(), SystemError> {
                 });
             }
         }
-        JointKind::Spherical | JointKind::Fixed => {}
+        JointKind::Spherical | JointKind::Fixed | JointKind::Free => {}
     }
     Ok(())
 }

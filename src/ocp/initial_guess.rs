@@ -18,6 +18,19 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
     clamp(&mut u);
     match &problem.target {
         Target::None => (u, 0.0),
+        Target::Orientation { body, rotation } => {
+            // The configuration with the body's directors turned to the target, read back
+            // as joint angles (exact for a body on a spherical or free joint).
+            let mut q = problem.system.configuration_of(&u);
+            let axes = problem.system.bodies()[*body].principal_axes;
+            for i in 0..3 {
+                let d = rotation * axes.column(i);
+                q[12 * body + 3 + 3 * i..12 * body + 6 + 3 * i].copy_from_slice(d.as_slice());
+            }
+            let mut end = problem.system.joint_angles(&q);
+            clamp(&mut end);
+            (end, 0.0)
+        }
         Target::Configuration(target) => {
             let mut t = target.clone();
             clamp(&mut t);

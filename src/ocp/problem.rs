@@ -21,6 +21,41 @@ pub enum Target {
     /// Several body points must reach their positions at t_N (a hand closing on an
     /// object: one fingertip per finger).
     Points(Vec<(BodyPoint, Vector3<f64>)>),
+    /// Body `body`'s geometry frame must end at the rotation `rotation` (world frame):
+    /// the three rows 1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0, linear in q_N.
+    Orientation {
+        /// The body.
+        body: usize,
+        /// The target rotation R_t.
+        rotation: nalgebra::Matrix3<f64>,
+    },
+}
+
+/// The rows C (3 x n) with C q = 1/2 vee(R_t^T R(q) - R(q)^T R_t), R(q) = [d_1 d_2 d_3] A^T
+/// the geometry rotation of `body` (linear in its directors).
+pub fn orientation_rows(
+    system: &crate::mechanics::MultibodySystem,
+    body: usize,
+    rotation: &nalgebra::Matrix3<f64>,
+) -> nalgebra::DMatrix<f64> {
+    let n = system.coordinates();
+    let mut c = nalgebra::DMatrix::zeros(3, n);
+    let a = system.bodies()[body].principal_axes;
+    for col in 0..9 {
+        let (director, i) = (col / 3, col % 3);
+        // dR/dq for q = (d_director)_i: R_{i j} += A_{j director}.
+        let mut dr = nalgebra::Matrix3::zeros();
+        for j in 0..3 {
+            dr[(i, j)] = a[(j, director)];
+        }
+        let m = rotation.transpose() * dr;
+        let skew = (m - m.transpose()) * 0.5;
+        let e = [skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]];
+        for (r, v) in e.iter().enumerate() {
+            c[(r, 12 * body + 3 + col)] = *v;
+        }
+    }
+    c
 }
 
 impl Target {

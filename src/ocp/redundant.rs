@@ -69,6 +69,8 @@ pub struct RedundantTranscription {
     q0: Vec<f64>,
     dynamics_rows: Vec<DynamicsRows>,
     target: Option<(BodyPoint, Vector3<f64>, Vec<usize>, usize)>,
+    /// Orientation target rows C q_N = 0 and their first row.
+    orientation: Option<(DMatrix<f64>, usize)>,
     angle_rows: Vec<AngleRow>,
     constraint_count: usize,
     /// d^2 g_r/dq^2 for every row r of g, as (a, b, value) with a >= b.
@@ -164,12 +166,23 @@ impl RedundantTranscription {
                 row += comps.len();
                 Some((point.clone(), *position, comps, first))
             }
-            Target::None => None,
+            Target::None | Target::Orientation { .. } => None,
             Target::Configuration(_) | Target::Points(_) => {
                 return Err(ProblemError::Invalid(
                     "the redundant transcription takes one point target or none".into(),
                 ))
             }
+        };
+        let orientation = match &problem.target {
+            Target::Orientation { body, rotation } => {
+                let first = row;
+                row += 3;
+                Some((
+                    super::problem::orientation_rows(system, *body, rotation),
+                    first,
+                ))
+            }
+            _ => None,
         };
         let mut angle_rows = Vec::new();
         for k in 1..=n {
@@ -213,6 +226,7 @@ impl RedundantTranscription {
             q0,
             dynamics_rows,
             target,
+            orientation,
             angle_rows,
             constraint_count: row,
             g_second,
@@ -391,6 +405,13 @@ impl RedundantTranscription {
             }
         }
         let n = self.problem.intervals;
+        if let Some((rows, first)) = &self.orientation {
+            for r in 0..3 {
+                for a in 0..nq {
+                    emit(first + r, self.q_index(n, a), rows[(r, a)]);
+                }
+            }
+        }
         if let Some((point, _, comps, first)) = &self.target {
             let c = point.jacobian(&it.nodes[n]);
             for (r, &comp) in comps.iter().enumerate() {
@@ -668,6 +689,12 @@ impl Problem for RedundantTranscription {
             }
             for i in 0..self.d {
                 g[rows.first_row + i] = v[i] - rows.rhs[i];
+            }
+        }
+        if let Some((rows, first)) = &self.orientation {
+            let v = rows * &it.nodes[self.problem.intervals].q;
+            for r in 0..3 {
+                g[first + r] = v[r];
             }
         }
         if let Some((point, position, comps, first)) = &self.target {

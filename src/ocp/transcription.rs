@@ -20,7 +20,7 @@ use super::variables::{
 };
 use crate::ipopt::{Problem, Scaling};
 use crate::mechanics::{BodyPoint, ReducedDynamics, ReducedTerm};
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use std::collections::HashMap;
 
 /// A group of d constraint rows given by a reduced term at a node.
@@ -61,6 +61,11 @@ enum FinalRows {
     },
     Configuration {
         u: Vec<f64>,
+        first_row: usize,
+    },
+    /// Rows C q_N = 0 (a body orientation).
+    Linear {
+        rows: DMatrix<f64>,
         first_row: usize,
     },
 }
@@ -157,6 +162,14 @@ impl Transcription {
                     first_row: row,
                 };
                 row += d;
+                f
+            }
+            Target::Orientation { body, rotation } => {
+                let f = FinalRows::Linear {
+                    rows: super::problem::orientation_rows(&problem.system, *body, rotation),
+                    first_row: row,
+                };
+                row += 3;
                 f
             }
             Target::Point { .. } | Target::Points(_) => {
@@ -377,6 +390,12 @@ impl Transcription {
         }
         match &self.final_rows {
             FinalRows::None => {}
+            FinalRows::Linear { rows, first_row } => {
+                let v = rows * &it.nodes[self.layout.intervals].q;
+                for (r, x) in v.iter().enumerate() {
+                    g[first_row + r] = *x;
+                }
+            }
             FinalRows::Configuration { u, first_row } => {
                 for i in 0..u.len() {
                     g[first_row + i] = it.u[self.layout.intervals][i] - u[i];
@@ -436,6 +455,7 @@ impl Transcription {
         match &self.final_rows {
             FinalRows::None => {}
             FinalRows::Configuration { first_row, .. } => out.push((*first_row, d, "target")),
+            FinalRows::Linear { rows, first_row } => out.push((*first_row, rows.nrows(), "target")),
             FinalRows::Points { targets, first_row } => out.push((
                 *first_row,
                 targets.iter().map(|t| t.components.len()).sum(),
@@ -487,6 +507,14 @@ impl Transcription {
         }
         match &self.final_rows {
             FinalRows::None => {}
+            FinalRows::Linear { rows, first_row } => {
+                let jac = rows * &it.nodes[n].jacobian;
+                for r in 0..jac.nrows() {
+                    for j in 0..jac.ncols() {
+                        emit(first_row + r, Var::U(n, j), jac[(r, j)]);
+                    }
+                }
+            }
             FinalRows::Configuration { u, first_row } => {
                 for i in 0..u.len() {
                     emit(first_row + i, Var::U(n, i), 1.0);
@@ -543,6 +571,12 @@ impl Transcription {
                 let n2 = (rows.node as isize + z2) as usize;
                 add_u_block(sink, n1, n2, &block, 1.0);
             }
+        }
+        if let FinalRows::Linear { rows, first_row } = &self.final_rows {
+            let n = self.layout.intervals;
+            let lam = DVector::from_column_slice(&lambda[*first_row..first_row + rows.nrows()]);
+            let block = it.nodes[n].hessian_contracted(&rows.tr_mul(&lam));
+            add_u_block(sink, n, n, &block, 1.0);
         }
         if let FinalRows::Points { targets, .. } = &self.final_rows {
             let n = self.layout.intervals;
