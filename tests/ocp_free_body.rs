@@ -74,16 +74,12 @@ fn free_body_reorientation_balances_angular_momentum() {
     let err = (r_end - target).abs().max();
     println!("final orientation error {err:.2e}");
     assert!(err < 1e-8);
-    let mass = p.system.mass_diagonal();
+    let ld = dmocc::mechanics::MidpointLagrangian::new(&p.system, p.dt());
     let dt = p.dt();
     let l_interval = |k: usize| -> Vector3<f64> {
-        let mut l = Vector3::zeros();
-        for blk in 0..4 {
-            let a = Vector3::from_column_slice(&q[k][3 * blk..3 * blk + 3]);
-            let b = Vector3::from_column_slice(&q[k + 1][3 * blk..3 * blk + 3]);
-            l += a.cross(&((b - a) * mass[3 * blk] / dt));
-        }
-        l
+        let a = nalgebra::DVector::from_column_slice(&q[k]);
+        let b = nalgebra::DVector::from_column_slice(&q[k + 1]);
+        ld.angular_momentum(&a, &b, &Vector3::zeros())
     };
     let scale = (0..n).map(|k| l_interval(k).norm()).fold(0.0f64, f64::max);
     let mut worst = 0.0f64;

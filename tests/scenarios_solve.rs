@@ -1,7 +1,7 @@
 //! Every scenario file in `scenarios/` loads, solves to Solve_Succeeded and meets its
 //! constraints, and each shows the physics it is there for.
 use dmocc::ipopt::Status;
-use dmocc::ocp::checks::{residuals, Residuals};
+use dmocc::ocp::checks::{residuals_in, Residuals};
 use dmocc::ocp::solve::{solve, OcpSolution};
 use dmocc::ocp::{Target, Transcription};
 use dmocc::scenario::{self, Scenario};
@@ -10,8 +10,7 @@ use std::path::Path;
 fn solved(file: &str) -> (Scenario, OcpSolution, Residuals) {
     let s = scenario::load(Path::new(file)).unwrap();
     let sol = solve(&s.problem, None, &s.options, &mut |_, _| true).unwrap();
-    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).unwrap();
-    let r = residuals(&nlp, &sol.trajectory);
+    let r = residuals_in(&s.problem, s.options.transcription, &sol.trajectory).unwrap();
     println!(
         "{file}: {} J = {:.8e}, {} iterations, {:.3} s, starts {}/{}; {r:?}",
         sol.status,
@@ -57,6 +56,7 @@ fn every_scenario_file_is_solved_by_a_test() {
         [
             "double_pendulum.toml",
             "five_finger_hand.toml",
+            "free_body_reorientation.toml",
             "index_finger.toml",
             "index_finger_universal.toml",
             "two_link_arm.toml"
@@ -169,4 +169,52 @@ fn five_finger_hand_closes_on_a_cylinder() {
             "fingertip {r} m from the cylinder axis"
         );
     }
+}
+
+/// A free box turned by body torques (the redundant transcription): it ends at the target
+/// orientation, its centre of mass stays put, and its world angular momentum is constant
+/// on every step and jumps at each node by the body-torque impulse in world axes, to
+/// rounding.
+#[test]
+fn free_body_reorientation_balances_angular_momentum() {
+    use dmocc::mechanics::kinematics::{axis_rotation, geometry_rotation};
+    use nalgebra::{DVector, Matrix3, Vector3};
+    let (s, sol, _) = solved("scenarios/free_body_reorientation.toml");
+    let p = &s.problem;
+    let q: Vec<DVector<f64>> = sol.trajectory.nodes.iter().map(|n| n.q.clone()).collect();
+    let target = axis_rotation::<f64>(
+        &Vector3::new(0.2, 0.3, 1.0).normalize(),
+        100f64.to_radians(),
+    );
+    let err = (geometry_rotation(&p.system, q.last().unwrap().as_slice(), 0) - target)
+        .abs()
+        .max();
+    let drift = q
+        .iter()
+        .map(|q| Vector3::new(q[0], q[1], q[2]).norm())
+        .fold(0.0f64, f64::max);
+    let ld = dmocc::mechanics::MidpointLagrangian::new(&p.system, p.dt());
+    let l = |k: usize| ld.angular_momentum(&q[k], &q[k + 1], &Vector3::zeros());
+    let n = p.intervals;
+    let scale = (0..n).map(|k| l(k).norm()).fold(0.0f64, f64::max);
+    let mut worst = 0.0f64;
+    for (k, qk) in q.iter().enumerate().take(n).skip(1) {
+        let axes = Matrix3::from_columns(&[
+            Vector3::new(qk[3], qk[4], qk[5]),
+            Vector3::new(qk[6], qk[7], qk[8]),
+            Vector3::new(qk[9], qk[10], qk[11]),
+        ]);
+        let t = |m: usize| {
+            Vector3::new(
+                sol.trajectory.tau[m][3],
+                sol.trajectory.tau[m][4],
+                sol.trajectory.tau[m][5],
+            )
+        };
+        let impulse = axes * (t(k - 1) + t(k)) * (p.dt() / 2.0);
+        worst = worst.max((l(k) - l(k - 1) - impulse).norm() / scale);
+    }
+    println!("orientation error {err:.1e}, centre of mass drift {drift:.1e} m, max |L| {scale:.3e} N m s, balance defect {worst:.1e}");
+    assert!(err < 1e-8 && drift < 1e-12 && scale > 1e-3);
+    assert!(worst < 1e-12, "{worst:e}");
 }

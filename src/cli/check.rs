@@ -138,8 +138,10 @@ pub fn run(a: CheckArgs) -> u8 {
                 say!(
                     "target: {}",
                     match &p.target {
-                        Target::Configuration(_) => "a final configuration",
-                        _ => "none (free end)",
+                        Target::Configuration(_) => "a final configuration".to_string(),
+                        Target::Orientation { body, .. } =>
+                            format!("the final orientation of `{}`", sys.bodies()[*body].name),
+                        _ => "none (free end)".to_string(),
                     }
                 );
             }

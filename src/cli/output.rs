@@ -1,9 +1,9 @@
 //! Loading scenarios with command-line overrides, warm starts, and writing results.
 use super::Overrides;
-use dmocc::ocp::checks::residuals;
+use dmocc::ocp::checks::residuals_in;
 use dmocc::ocp::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
 use dmocc::ocp::solve::OcpSolution;
-use dmocc::ocp::{Iterate, Transcription};
+use dmocc::ocp::Iterate;
 use dmocc::report::solution_file::write_atomically;
 use dmocc::report::SolutionFile;
 use dmocc::scenario::{self, Scenario};
@@ -82,8 +82,8 @@ pub fn warm_start(s: &Scenario, path: &Path) -> Result<Iterate, String> {
 /// Writes DIR/solution.json and DIR/trajectory.csv; returns the solution file.
 pub fn write_solution(dir: &Path, s: &Scenario, sol: &OcpSolution) -> Result<SolutionFile, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    let nlp = Transcription::new(s.problem.clone(), &sol.trajectory).map_err(|e| e.to_string())?;
-    let res = residuals(&nlp, &sol.trajectory);
+    let res = residuals_in(&s.problem, s.options.transcription, &sol.trajectory)
+        .map_err(|e| e.to_string())?;
     let file = SolutionFile::new(&s.name, &s.problem, sol, &s.dof_names, res);
     file.write(&dir.join("solution.json"))
         .map_err(|e| e.to_string())?;

@@ -44,3 +44,26 @@ impl MidpointLagrangian {
         (qb - qa).component_mul(&self.mass) / self.dt - &self.potential_gradient * (0.5 * self.dt)
     }
 }
+
+impl MidpointLagrangian {
+    /// The world angular momentum about `point` of the motion from q_a to q_b (one step):
+    /// L = sum_k (phi_k - point) x m_k (phi_k^b - phi_k^a)/dt + sum_I d_I x E_I (d_I^b - d_I^a)/dt,
+    /// evaluated at q_a (the same at q_b: each block's cross product with its own
+    /// difference vanishes). Discrete Noether: it is constant on every step of an unforced
+    /// motion invariant under rotations about `point`.
+    pub fn angular_momentum(
+        &self,
+        qa: &DVector<f64>,
+        qb: &DVector<f64>,
+        point: &nalgebra::Vector3<f64>,
+    ) -> nalgebra::Vector3<f64> {
+        let mut l = nalgebra::Vector3::zeros();
+        for block in 0..qa.len() / 3 {
+            let a = qa.fixed_rows::<3>(3 * block).into_owned();
+            let b = qb.fixed_rows::<3>(3 * block).into_owned();
+            let arm = if block % 4 == 0 { a - point } else { a };
+            l += arm.cross(&((b - a) * (self.mass[3 * block] / self.dt)));
+        }
+        l
+    }
+}

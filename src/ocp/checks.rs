@@ -66,3 +66,21 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
     }
     r
 }
+
+/// The residuals of `it` in the rows of the transcription `kind` solves.
+pub fn residuals_in(
+    problem: &super::problem::OptimalControlProblem,
+    kind: super::solve::TranscriptionKind,
+    it: &Iterate,
+) -> Result<Residuals, super::problem::ProblemError> {
+    match kind {
+        super::solve::TranscriptionKind::Reduced => {
+            let nlp = Transcription::new(problem.clone(), it)?;
+            Ok(residuals(&nlp, it))
+        }
+        super::solve::TranscriptionKind::Redundant => {
+            let nlp = super::redundant::RedundantTranscription::new(problem.clone(), it)?;
+            Ok(nlp.residuals(it))
+        }
+    }
+}

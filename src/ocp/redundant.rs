@@ -312,6 +312,114 @@ impl RedundantTranscription {
             .collect()
     }
 
+    /// x of a trajectory (q_n = its nodes' q, its torques).
+    pub fn to_x(&self, it: &Iterate) -> Vec<f64> {
+        let mut x = vec![0.0; self.problem.intervals * (self.nq + self.d)];
+        for k in 1..=self.problem.intervals {
+            x[self.q_index(k, 0)..self.q_index(k, 0) + self.nq]
+                .copy_from_slice(it.nodes[k].q.as_slice());
+        }
+        for (k, t) in it.tau.iter().enumerate() {
+            for (i, v) in t.iter().enumerate() {
+                x[self.tau_index(k, i)] = *v;
+            }
+        }
+        x
+    }
+
+    /// The constraint checks of a trajectory in this transcription's own rows.
+    pub fn residuals(&self, it: &Iterate) -> super::checks::Residuals {
+        let x = self.to_x(it);
+        let mut g = vec![0.0; self.constraint_count];
+        self.constraint_values(&x, &mut g);
+        let amax = |r: &[f64]| r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let m = self.m * self.problem.intervals;
+        let mut r = super::checks::Residuals {
+            del_max: 0.0,
+            initial_momentum: 0.0,
+            final_momentum: 0.0,
+            target: 0.0,
+            bound_violation: 0.0,
+            holonomic: amax(&g[..m]),
+            path: 0.0,
+        };
+        let n = self.problem.intervals;
+        for rows in &self.dynamics_rows {
+            let v = amax(&g[rows.first_row..rows.first_row + self.d]);
+            let is_del = rows.term == ReducedTerm::discrete_euler_lagrange(self.problem.dt());
+            match (is_del, rows.node) {
+                (true, _) => r.del_max = r.del_max.max(v),
+                (false, 0) => r.initial_momentum = v,
+                (false, k) if k == n => r.final_momentum = v,
+                _ => {}
+            }
+        }
+        let mut target = Vec::new();
+        if let Some((rows, first)) = &self.orientation {
+            target.extend_from_slice(&g[*first..first + rows.nrows()]);
+        }
+        if let Some((_, _, comps, first)) = &self.target {
+            target.extend_from_slice(&g[*first..first + comps.len()]);
+        }
+        r.target = target.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for ar in &self.angle_rows {
+            let v = g[ar.row];
+            r.bound_violation = r
+                .bound_violation
+                .max((ar.bounds.0 - v).max(v - ar.bounds.1).max(0.0));
+        }
+        for t in &it.tau {
+            for (v, &(lo, hi)) in t.iter().zip(&self.problem.torque_bounds) {
+                r.bound_violation = r.bound_violation.max((lo - v).max(v - hi).max(0.0));
+            }
+        }
+        r
+    }
+
+    /// The constraint values g(x) (all rows; the angle rows as angles, bounded by
+    /// constraint_bounds).
+    fn constraint_values(&self, x: &[f64], g: &mut [f64]) {
+        let it = self.view(x);
+        let system = &self.problem.system;
+        let m = self.m;
+        for k in 1..=self.problem.intervals {
+            system.constraints(it.nodes[k].q.as_slice(), &mut g[(k - 1) * m..k * m]);
+        }
+        for rows in &self.dynamics_rows {
+            let p = system.null_space(it.nodes[rows.node].q.as_slice());
+            let mut v = p.tr_mul(&self.bracket(rows, &it));
+            for &(z, b) in &rows.term.torque {
+                let k = (rows.node as isize + z) as usize;
+                v += DVector::from_column_slice(&it.tau[k]) * b;
+            }
+            for i in 0..self.d {
+                g[rows.first_row + i] = v[i] - rows.rhs[i];
+            }
+        }
+        if let Some((rows, first)) = &self.orientation {
+            let v = rows * &it.nodes[self.problem.intervals].q;
+            for r in 0..3 {
+                g[first + r] = v[r];
+            }
+        }
+        if let Some((point, position, comps, first)) = &self.target {
+            let x = point.position(it.nodes[self.problem.intervals].q.as_slice());
+            for (r, &c) in comps.iter().enumerate() {
+                g[first + r] = x[c] - position[c];
+            }
+        }
+        for ar in &self.angle_rows {
+            g[ar.row] = revolute_angle(system, it.nodes[ar.node].q.as_slice(), ar.joint);
+        }
+    }
+
+    /// tau_0..tau_{N-1} at x.
+    pub fn torques(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        (0..self.problem.intervals)
+            .map(|k| (0..self.d).map(|i| x[self.tau_index(k, i)]).collect())
+            .collect()
+    }
+
     /// The criterion's value at x.
     pub fn criterion_value(&self, x: &[f64]) -> f64 {
         let view = self.view(x);
@@ -674,38 +782,7 @@ impl Problem for RedundantTranscription {
     }
 
     fn constraints(&mut self, x: &[f64], _new_x: bool, g: &mut [f64]) -> bool {
-        let it = self.view(x);
-        let system = &self.problem.system;
-        let m = self.m;
-        for k in 1..=self.problem.intervals {
-            system.constraints(it.nodes[k].q.as_slice(), &mut g[(k - 1) * m..k * m]);
-        }
-        for rows in &self.dynamics_rows {
-            let p = system.null_space(it.nodes[rows.node].q.as_slice());
-            let mut v = p.tr_mul(&self.bracket(rows, &it));
-            for &(z, b) in &rows.term.torque {
-                let k = (rows.node as isize + z) as usize;
-                v += DVector::from_column_slice(&it.tau[k]) * b;
-            }
-            for i in 0..self.d {
-                g[rows.first_row + i] = v[i] - rows.rhs[i];
-            }
-        }
-        if let Some((rows, first)) = &self.orientation {
-            let v = rows * &it.nodes[self.problem.intervals].q;
-            for r in 0..3 {
-                g[first + r] = v[r];
-            }
-        }
-        if let Some((point, position, comps, first)) = &self.target {
-            let x = point.position(it.nodes[self.problem.intervals].q.as_slice());
-            for (r, &c) in comps.iter().enumerate() {
-                g[first + r] = x[c] - position[c];
-            }
-        }
-        for ar in &self.angle_rows {
-            g[ar.row] = revolute_angle(system, it.nodes[ar.node].q.as_slice(), ar.joint);
-        }
+        self.constraint_values(x, g);
         true
     }
 

@@ -3,6 +3,7 @@ use super::criteria::{criterion_by_name, Context, Criterion};
 use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
 use super::iterate::Iterate;
 use super::problem::{OptimalControlProblem, ProblemError};
+use super::redundant::RedundantTranscription;
 use super::transcription::Transcription;
 use crate::ipopt::{self, CallbackTimes, IterationRecord, Settings, Solver, Status};
 use thiserror::Error;
@@ -29,6 +30,8 @@ pub struct SolveOptions {
     pub starts: usize,
     /// Seed of the random starts. Default 1.
     pub seed: u64,
+    /// The transcription. Default reduced.
+    pub transcription: TranscriptionKind,
 }
 
 impl Default for SolveOptions {
@@ -47,6 +50,7 @@ impl Default for SolveOptions {
             settings,
             starts: 1,
             seed: 1,
+            transcription: TranscriptionKind::Reduced,
         }
     }
 }
@@ -95,57 +99,130 @@ pub struct StartSummary {
     pub interrupted: bool,
 }
 
-/// Solves from `start` (or the default guess), with `progress` called every iteration.
+/// Which transcription a solve uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TranscriptionKind {
+    /// Joint angles u_n with q_n = F(u_n) ([`Transcription`]); torques conjugate to u.
+    #[default]
+    Reduced,
+    /// Director coordinates q_n with g(q_n) = 0 ([`RedundantTranscription`]); torques
+    /// conjugate to the director-built null space (body torques at spherical and free
+    /// joints).
+    Redundant,
+}
+
+/// What one Ipopt run returned: its status, point and statistics, or the evaluation
+/// error that stopped it.
+struct Run {
+    status: Status,
+    x: Option<Vec<f64>>,
+    iterations: usize,
+    seconds: f64,
+    history: Vec<IterationRecord>,
+    callback_times: CallbackTimes,
+    error: Option<String>,
+}
+
+fn run_ipopt<P: ipopt::Problem>(
+    nlp: &mut P,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+) -> Result<Run, SolveError> {
+    match Solver::new(settings.clone()).solve_with_callback(nlp, |r| progress(r)) {
+        Ok(sol) => Ok(Run {
+            status: sol.status,
+            x: Some(sol.x),
+            iterations: sol.iterations,
+            seconds: sol.wall_time.as_secs_f64(),
+            history: sol.history,
+            callback_times: sol.callback_times,
+            error: None,
+        }),
+        Err(e @ (ipopt::Error::CallbackPanicked { .. } | ipopt::Error::NonFiniteValue { .. })) => {
+            Ok(Run {
+                status: Status::InvalidNumberDetected,
+                x: None,
+                iterations: 0,
+                seconds: 0.0,
+                history: Vec::new(),
+                callback_times: CallbackTimes::default(),
+                error: Some(e.to_string()),
+            })
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Solves from `start` with the reduced transcription, `progress` called every iteration.
 pub fn solve_from(
     problem: &OptimalControlProblem,
     start: &Iterate,
     settings: &Settings,
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<OcpSolution, SolveError> {
-    let mut nlp = Transcription::new(problem.clone(), start)?;
-    let solver = Solver::new(settings.clone());
-    let (status, x, iterations, seconds, history, callback_times, error) = match solver
-        .solve_with_callback(&mut nlp, |r| progress(r))
-    {
-        Ok(sol) => (
-            sol.status,
-            sol.x,
-            sol.iterations,
-            sol.wall_time.as_secs_f64(),
-            sol.history,
-            sol.callback_times,
-            None,
-        ),
-        Err(e @ (ipopt::Error::CallbackPanicked { .. } | ipopt::Error::NonFiniteValue { .. })) => {
-            let mut x = vec![0.0; nlp.layout().len()];
-            match nlp.last_good_point() {
-                Some(good) => x.copy_from_slice(good),
-                None => start.to_x(nlp.layout(), &mut x),
-            }
-            (
-                Status::InvalidNumberDetected,
-                x,
-                0,
-                0.0,
-                Vec::new(),
-                CallbackTimes::default(),
-                Some(e.to_string()),
-            )
+    solve_from_with(
+        problem,
+        start,
+        settings,
+        TranscriptionKind::Reduced,
+        progress,
+    )
+}
+
+/// Solves from `start` with the given transcription. The result is always a trajectory in
+/// joint angles (read back from the directors for the redundant transcription); after an
+/// evaluation error it is the last point evaluated with finite numbers (the reduced
+/// transcription) or the start (the redundant one).
+pub fn solve_from_with(
+    problem: &OptimalControlProblem,
+    start: &Iterate,
+    settings: &Settings,
+    kind: TranscriptionKind,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+) -> Result<OcpSolution, SolveError> {
+    let (run, mut trajectory) = match kind {
+        TranscriptionKind::Reduced => {
+            let mut nlp = Transcription::new(problem.clone(), start)?;
+            let run = run_ipopt(&mut nlp, settings, progress)?;
+            let x = match (&run.x, nlp.last_good_point()) {
+                (Some(x), _) => x.clone(),
+                (None, Some(good)) => good.to_vec(),
+                (None, None) => {
+                    let mut x = vec![0.0; nlp.layout().len()];
+                    start.to_x(nlp.layout(), &mut x);
+                    x
+                }
+            };
+            let it = nlp.iterate(&x);
+            (run, it)
         }
-        Err(e) => return Err(e.into()),
+        TranscriptionKind::Redundant => {
+            let mut nlp = RedundantTranscription::new(problem.clone(), start)?;
+            let run = run_ipopt(&mut nlp, settings, progress)?;
+            let it = match &run.x {
+                Some(x) => Iterate::new(problem, nlp.joint_angles(x), nlp.torques(x)),
+                None => start.clone(),
+            };
+            (run, it)
+        }
     };
-    let mut trajectory = nlp.iterate(&x);
     clamp_to_bounds(problem, &mut trajectory);
-    let objective = problem.criterion.value(&nlp.context(), &trajectory);
+    let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
+    let ctx = Context {
+        system: &problem.system,
+        dynamics: &dynamics,
+    };
+    let objective = problem.criterion.value(&ctx, &trajectory);
+    let status = run.status;
     Ok(OcpSolution {
         criterion: problem.criterion.name(),
         status,
         objective,
-        iterations,
-        solve_seconds: seconds,
-        callback_times,
+        iterations: run.iterations,
+        solve_seconds: run.seconds,
+        callback_times: run.callback_times,
         trajectory,
-        history,
+        history: run.history,
         starts: StartSummary {
             tried: 1,
             converged: usize::from(status.is_success()),
@@ -154,7 +231,7 @@ pub fn solve_from(
             objectives: vec![objective],
             interrupted: status == Status::UserRequestedStop,
         },
-        error,
+        error: run.error,
     })
 }
 
@@ -244,7 +321,13 @@ pub fn solve(
     let mut best_index = 0;
     let mut interrupted = false;
     for (k, guess) in guesses.iter().enumerate() {
-        let sol = solve_from(problem, guess, &options.settings, &mut |r| progress(k, r))?;
+        let sol = solve_from_with(
+            problem,
+            guess,
+            &options.settings,
+            options.transcription,
+            &mut |r| progress(k, r),
+        )?;
         let stopped = sol.status == Status::UserRequestedStop;
         seconds += sol.solve_seconds;
         times.accumulate(&sol.callback_times);

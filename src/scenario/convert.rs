@@ -304,11 +304,12 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             },
             "spherical" => JointKind::Spherical,
             "fixed" => JointKind::Fixed,
+            "free" => JointKind::Free,
             other => {
                 return Err(ctx.err(
                     f("type"),
                     format!("`{other}` is not a joint type"),
-                    "use revolute, universal, spherical or fixed",
+                    "use revolute, universal, spherical, fixed or free",
                 ))
             }
         };
@@ -538,6 +539,26 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     let mut reach_of_target = None;
     let target = match &spec.target {
         None => Target::None,
+        Some(t) if t.rotation_deg.is_some() || t.rotation_axis.is_some() => {
+            let (Some(angle), Some(axis)) = (t.rotation_deg, t.rotation_axis) else {
+                return Err(ctx.err(
+                    "target.rotation_deg",
+                    "an orientation target needs both `rotation_axis` and `rotation_deg`",
+                    "give the final rotation of the body as an axis and an angle",
+                ));
+            };
+            let axis = Vector3::from(ctx.finite("target.rotation_axis".into(), axis)?);
+            if axis.norm() < 1e-12 || !angle.is_finite() {
+                return Err(ctx.err("target.rotation_axis", "needs a nonzero axis and a finite angle", "give e.g. rotation_axis = [0, 0, 1], rotation_deg = 90"));
+            }
+            let name = t.body.clone().ok_or_else(|| {
+                ctx.err("target.body", "an orientation target needs the body it turns", "add `body = \"NAME\"`")
+            })?;
+            let body = body_index("target.body".into(), &name)?
+                .ok_or_else(|| ctx.err("target.body", "names the base, which does not turn", "name a body"))?;
+            let rotation = crate::mechanics::kinematics::axis_rotation::<f64>(&axis.normalize(), angle.to_radians());
+            Target::Orientation { body, rotation }
+        }
         Some(t) => match (&t.configuration_deg, &t.position) {
             (Some(c), None) => {
                 if c.len() != d {
@@ -1067,6 +1088,19 @@ fn criterion_from_spec(
 
 fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioError> {
     let mut options = SolveOptions::default();
+    match s.transcription.as_deref() {
+        None | Some("reduced") => {}
+        Some("redundant") => {
+            options.transcription = crate::ocp::solve::TranscriptionKind::Redundant
+        }
+        Some(other) => {
+            return Err(ctx.err(
+                "solver.transcription",
+                format!("`{other}` is not a transcription"),
+                "use \"reduced\" or \"redundant\"",
+            ))
+        }
+    }
     if let Some(t) = s.tol {
         options.settings.tol = ctx.positive("solver.tol".into(), t)?;
     }

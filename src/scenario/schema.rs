@@ -195,6 +195,11 @@ pub struct TargetSpec {
     pub position: Option<[f64; 3]>,
     /// Or: the final joint angles \[deg\].
     pub configuration_deg: Option<Vec<f64>>,
+    /// Or: the final orientation of `body`'s geometry frame, a rotation about this axis
+    /// (world frame) ...
+    pub rotation_axis: Option<[f64; 3]>,
+    /// ... by this angle \[deg\].
+    pub rotation_deg: Option<f64>,
 }
 
 /// Torque defaults.
@@ -239,6 +244,9 @@ pub struct SolverSpec {
     pub max_iter: Option<usize>,
     /// Ipopt's print_level (default 0).
     pub print_level: Option<i32>,
+    /// `reduced` (joint angles, the default) or `redundant` (director coordinates, body
+    /// torques at spherical and free joints).
+    pub transcription: Option<String>,
     /// Number of starts of the multi-start (default 1).
     pub starts: Option<usize>,
     /// Seed of the random starts (default 1).
