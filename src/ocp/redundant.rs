@@ -156,11 +156,13 @@ impl RedundantTranscription {
         if let Some(p) = &problem.final_momentum {
             push(n, momentum_term(n, dt), p.clone(), &mut row);
         }
+        // The reduced transcription of the same problem gives the moving target components
+        // and the scaling factors.
+        let reduced = super::transcription::Transcription::new(problem.clone(), start)?;
         let target = match &problem.target {
             Target::Point { point, position } => {
                 // The components that move on the constraint manifold (a fixed one would be
                 // a row dependent on g(q) = 0).
-                let reduced = super::transcription::Transcription::new(problem.clone(), start)?;
                 let comps = reduced.target_components();
                 let first = row;
                 row += comps.len();
@@ -259,7 +261,6 @@ impl RedundantTranscription {
         t.hessian_structure = pattern.entries;
         t.hessian_index = pattern.index;
         // Scaling as in the reduced transcription.
-        let reduced = super::transcription::Transcription::new(t.problem.clone(), start)?;
         let s = reduced.scaling_factors();
         t.scale_objective = s.objective;
         t.scale_dynamics = s.dynamics;

@@ -5,9 +5,10 @@
 //! 1. the reduced DEL at n = 1..N-1 (d rows each);
 //! 2. the left momentum at t_0, pi_0 = given (d rows), when given;
 //! 3. the right momentum at t_N, pi_N = given (d rows), when given;
-//! 4. the final condition: the body point x(u_N) = target (its components that depend on
-//!    u; a structurally zero component is checked once and never handed to Ipopt), or
-//!    u_N = given.
+//! 4. the final condition: body points x(u_N) = targets (the components that depend on
+//!    u; a structurally zero component is checked once and never handed to Ipopt), a body
+//!    orientation (three rows linear in q_N), or u_N = given;
+//! 5. the workspace constraints lower <= a . x(u_n) at n = 1..N (inequalities).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
