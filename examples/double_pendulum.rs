@@ -17,9 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     system.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
     system.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]);
 
-    let problem = ProblemBuilder::new(system.build()?, 2.0, 60)
+    let problem = ProblemBuilder::new(system.build()?, 2.0, 120)
         .initial_deg(&[-90.0, 0.0]) // hanging: R_x(-90 deg) turns e_y to -e_z
         .final_configuration_deg(&[90.0, 0.0]) // upright
+        .joint_bounds_deg(&[(-170.0, 170.0), (-170.0, 170.0)]) // an arm: no whirling round
         .torque_bounds(&[(-20.0, 20.0), (-10.0, 10.0)])
         .criterion("min_effort")
         .build()?;

@@ -15,9 +15,10 @@ fn double_pendulum_from_code_equals_the_scenario_file() {
     let lower = b.body("lower", rod, Matter::Mass(1.0)).unwrap();
     b.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
     b.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]);
-    let code = ProblemBuilder::new(b.build().unwrap(), 2.0, 60)
+    let code = ProblemBuilder::new(b.build().unwrap(), 2.0, 120)
         .initial_deg(&[-90.0, 0.0])
         .final_configuration_deg(&[90.0, 0.0])
+        .joint_bounds_deg(&[(-170.0, 170.0), (-170.0, 170.0)]) // an arm: no whirling round
         .torque_bounds(&[(-20.0, 20.0), (-10.0, 10.0)])
         .criterion("min_effort")
         .build()

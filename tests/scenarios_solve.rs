@@ -137,6 +137,15 @@ fn double_pendulum_swings_up() {
         "potential rise {}",
         v1 - v0
     );
+    // The physical optimum (N = 120: 3.876, N = 240: 3.883 with these joint bounds), not a
+    // large-step root of the midpoint rule: resolved, the energy rise paid by the work of
+    // the torques to 1 %, no body turning more than 30 deg in one step.
+    let q = &sol.quality;
+    println!("J = {:.6}, {:?}", sol.objective, q.warnings);
+    assert!((sol.objective - 3.88).abs() < 0.01 * 3.88, "J = {}", sol.objective);
+    assert!(q.resolved, "{:?}", q.warnings);
+    assert!(q.balance_rel < 0.01 && q.energy_change > 19.6);
+    assert!(q.max_body_rotation_deg.iter().all(|&d| d <= 30.0));
 }
 
 /// A tree of 15 bodies on one base closes five fingertips on a cylinder at once.

@@ -34,6 +34,7 @@ impl ProblemBuilder {
                 torque_bounds: vec![(-inf, inf); d],
                 criterion: Criterion { terms: Vec::new() },
                 path_constraints: Vec::new(),
+                max_step: Some(super::problem::DEFAULT_MAX_STEP_DEG.to_radians()),
             },
             criterion: Some("min_effort".into()),
         }

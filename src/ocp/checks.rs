@@ -42,7 +42,7 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
             "del" => r.del_max = r.del_max.max(amax),
             "initial_momentum" => r.initial_momentum = amax,
             "final_momentum" => r.final_momentum = amax,
-            "path" => {}
+            "path" | "step" => {}
             _ => r.target = rows.iter().map(|v| v * v).sum::<f64>().sqrt(),
         }
     }

@@ -46,5 +46,7 @@ pub fn index_finger_problem(criterion: &str, intervals: usize) -> Option<Optimal
         torque_bounds: vec![(-FINGER_TORQUE_BOUND, FINGER_TORQUE_BOUND); 3],
         criterion: Criterion::single(term),
         path_constraints: Vec::new(),
+        // The spec's discrete problem has no per-step bound.
+        max_step: None,
     })
 }

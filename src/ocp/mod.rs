@@ -10,6 +10,7 @@ pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
 pub mod problem;
+pub mod quality;
 pub mod redundant;
 pub mod solve;
 pub mod transcription;
@@ -17,6 +18,7 @@ pub mod variables;
 
 pub use criteria::{criterion_by_name, CostTerm, Criterion, CRITERION_NAMES, PAPER_CRITERIA};
 pub use iterate::Iterate;
+pub use quality::{Quality, Thresholds};
 pub use problem::{
     InitialConfiguration, OptimalControlProblem, PathConstraint, ProblemError, Target,
 };

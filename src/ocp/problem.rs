@@ -108,7 +108,18 @@ pub struct OptimalControlProblem {
     pub criterion: Criterion,
     /// Workspace constraints on body points at every node n = 1..N.
     pub path_constraints: Vec<PathConstraint>,
+    /// The per-step bound Delta \[rad\] on every rotational joint coordinate:
+    /// |u_{n+1,i} - u_{n,i}| <= Delta for n = 0..N-1 (None: no bound). The midpoint rule
+    /// has spurious roots for large steps (a body flipping by 180 deg in one step, full
+    /// turns that the directors cannot see); the bound keeps the optimiser away from them.
+    /// Default of the builder and the scenario files: [`DEFAULT_MAX_STEP_DEG`].
+    pub max_step: Option<f64>,
 }
+
+/// The default per-step bound on rotational joint coordinates \[deg\] (see
+/// [`OptimalControlProblem::max_step`]); also the threshold above which the quality
+/// section calls a step under-resolved.
+pub const DEFAULT_MAX_STEP_DEG: f64 = 30.0;
 
 /// A workspace constraint lower <= a . x(u_n) <= upper on a body point x at every node
 /// n = 1..N: a half-space (a point above a table: a = e_z, lower = table height) or,
@@ -216,6 +227,13 @@ impl OptimalControlProblem {
             {
                 return Err(ProblemError::Invalid(format!(
                     "path constraint {i}: needs a finite nonzero direction and lower <= upper"
+                )));
+            }
+        }
+        if let Some(b) = self.max_step {
+            if !(b.is_finite() && b > 0.0) {
+                return Err(ProblemError::Invalid(format!(
+                    "the per-step bound must be positive and finite, got {b} rad"
                 )));
             }
         }

@@ -80,6 +80,9 @@ pub struct OcpSolution {
     /// non-finite number); the trajectory is then the last point evaluated with finite
     /// numbers and the status `InvalidNumberDetected`.
     pub error: Option<String>,
+    /// How well the trajectory resolves the motion (work-energy balance, largest steps,
+    /// replay) and whether it counts as resolved.
+    pub quality: super::quality::Quality,
 }
 
 /// What a multi-start found.
@@ -109,6 +112,16 @@ pub enum TranscriptionKind {
     /// conjugate to the director-built null space (body torques at spherical and free
     /// joints).
     Redundant,
+}
+
+impl TranscriptionKind {
+    /// How the controls of this transcription act on the system.
+    pub fn forcing(self) -> super::quality::Forcing {
+        match self {
+            TranscriptionKind::Reduced => super::quality::Forcing::JointTorques,
+            TranscriptionKind::Redundant => super::quality::Forcing::NullSpace,
+        }
+    }
 }
 
 /// What one Ipopt run returned: its status, point and statistics, or the evaluation
@@ -214,7 +227,14 @@ pub fn solve_from_with(
     };
     let objective = problem.criterion.value(&ctx, &trajectory);
     let status = run.status;
+    let quality = super::quality::assess(
+        problem,
+        &trajectory,
+        kind.forcing(),
+        &super::quality::Thresholds::default(),
+    );
     Ok(OcpSolution {
+        quality,
         criterion: problem.criterion.name(),
         status,
         objective,

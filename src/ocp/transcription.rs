@@ -8,7 +8,9 @@
 //! 4. the final condition: body points x(u_N) = targets (the components that depend on
 //!    u; a structurally zero component is checked once and never handed to Ipopt), a body
 //!    orientation (three rows linear in q_N), or u_N = given;
-//! 5. the workspace constraints lower <= a . x(u_n) at n = 1..N (inequalities).
+//! 5. the workspace constraints lower <= a . x(u_n) at n = 1..N (inequalities);
+//! 6. the per-step bounds -Delta <= u_{n+1,i} - u_{n,i} <= Delta on every rotational joint
+//!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -38,6 +40,14 @@ struct DynamicsRows {
 struct PathRow {
     constraint: usize,
     node: usize,
+    row: usize,
+}
+
+/// One per-step bound row: -Delta <= u_{node+1,dof} - u_{node,dof} <= Delta.
+#[derive(Clone, Debug)]
+struct StepRow {
+    node: usize,
+    dof: usize,
     row: usize,
 }
 
@@ -93,6 +103,7 @@ pub struct Transcription {
     dynamics_rows: Vec<DynamicsRows>,
     final_rows: FinalRows,
     path_rows: Vec<PathRow>,
+    step_rows: Vec<StepRow>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
     hessian_structure: Vec<(usize, usize)>,
@@ -212,8 +223,19 @@ impl Transcription {
                 row += 1;
             }
         }
+        let mut step_rows = Vec::new();
+        if problem.max_step.is_some() {
+            let rotational = super::quality::rotational_dofs(&problem.system);
+            for node in 0..n {
+                for (dof, _) in rotational.iter().enumerate().filter(|(_, r)| **r) {
+                    step_rows.push(StepRow { node, dof, row });
+                    row += 1;
+                }
+            }
+        }
         let mut t = Transcription {
             path_rows,
+            step_rows,
             scaling: ScalingFactors {
                 objective: 1.0,
                 dynamics: 1.0,
@@ -419,8 +441,12 @@ impl Transcription {
                 .direction
                 .dot(&pc.point.position(it.nodes[pr.node].q.as_slice()));
         }
+        for sr in &self.step_rows {
+            g[sr.row] = it.u[sr.node + 1][sr.dof] - it.u[sr.node][sr.dof];
+        }
         g
     }
+
 
     /// The largest violation of the path constraints along the trajectory (0: all hold).
     pub fn path_violation(&self, it: &Iterate) -> f64 {
@@ -466,11 +492,17 @@ impl Transcription {
         if let Some(first) = self.path_rows.first() {
             out.push((first.row, self.path_rows.len(), "path"));
         }
+        if let Some(first) = self.step_rows.first() {
+            out.push((first.row, self.step_rows.len(), "step"));
+        }
         out
     }
 
     fn row_scale(&self, row: usize) -> f64 {
         if !self.use_scaling {
+            return 1.0;
+        }
+        if self.step_rows.first().is_some_and(|p| row >= p.row) {
             return 1.0;
         }
         if self.path_rows.first().is_some_and(|p| row >= p.row) {
@@ -538,6 +570,10 @@ impl Transcription {
             for (j, v) in jac.iter().enumerate() {
                 emit(pr.row, Var::U(pr.node, j), *v);
             }
+        }
+        for sr in &self.step_rows {
+            emit(sr.row, Var::U(sr.node, sr.dof), -1.0);
+            emit(sr.row, Var::U(sr.node + 1, sr.dof), 1.0);
         }
     }
 
@@ -725,6 +761,12 @@ impl Problem for Transcription {
             let pc = &self.problem.path_constraints[pr.constraint];
             g_l[pr.row] = pc.lower;
             g_u[pr.row] = pc.upper;
+        }
+        if let Some(bound) = self.problem.max_step {
+            for sr in &self.step_rows {
+                g_l[sr.row] = -bound;
+                g_u[sr.row] = bound;
+            }
         }
     }
 

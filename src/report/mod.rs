@@ -6,6 +6,7 @@ pub mod figures;
 pub mod html;
 pub mod png;
 pub mod spiral;
+pub mod quality_summary;
 pub mod tables;
 
 pub use figures::FigureError;

@@ -125,6 +125,10 @@ pub struct SolutionFile {
     /// `Invalid_Number_Detected` and the trajectory the last point evaluated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// The discretisation-quality section (work-energy balance, largest steps, replay,
+    /// warnings); absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quality: Option<crate::ocp::Quality>,
 }
 
 impl SolutionFile {
@@ -208,6 +212,7 @@ impl SolutionFile {
             },
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),
+            quality: Some(solution.quality.clone()),
         }
     }
 

@@ -486,6 +486,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             format!("use at most {MAX_INTERVALS} intervals"),
         ));
     }
+    let max_step = step_bound(&ctx, &spec.time.max_step_deg)?;
     let momentum =
         |field: &str, m: &Option<MomentumSpec>| -> Result<Option<Vec<f64>>, ScenarioError> {
             let fix = format!("use \"rest\", \"free\" or {d} finite numbers [N m s]");
@@ -805,6 +806,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         torque_bounds: tlo.into_iter().zip(thi).collect(),
         criterion,
         path_constraints,
+        max_step,
     };
     problem
         .validate()
@@ -1171,4 +1173,26 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         .validate()
         .map_err(|e| ctx.err("solver", e, "correct the Ipopt setting the message names"))?;
     Ok(options)
+}
+
+/// `[time] max_step_deg`: degrees (0 < Delta <= 180), `"off"`, or the default.
+fn step_bound(
+    ctx: &Ctx<'_>,
+    spec: &Option<crate::scenario::schema::StepBoundSpec>,
+) -> Result<Option<f64>, ScenarioError> {
+    use crate::scenario::schema::StepBoundSpec;
+    let fix = "give a number of degrees in (0, 180], or \"off\" to solve without a per-step bound";
+    match spec {
+        None => Ok(Some(crate::ocp::problem::DEFAULT_MAX_STEP_DEG.to_radians())),
+        Some(StepBoundSpec::Keyword(k)) if k == "off" => Ok(None),
+        Some(StepBoundSpec::Keyword(k)) => {
+            Err(ctx.err("time.max_step_deg", format!("unknown keyword {k:?}"), fix))
+        }
+        Some(StepBoundSpec::Degrees(v)) if v.is_finite() && *v > 0.0 && *v <= 180.0 => {
+            Ok(Some(v.to_radians()))
+        }
+        Some(StepBoundSpec::Degrees(v)) => {
+            Err(ctx.err("time.max_step_deg", format!("{v} deg is out of range"), fix))
+        }
+    }
 }

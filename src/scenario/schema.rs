@@ -155,6 +155,23 @@ pub struct TimeSpec {
     pub duration: f64,
     /// Number N of intervals.
     pub intervals: usize,
+    /// The per-step bound on every rotational joint coordinate \[deg\], or `"off"`.
+    /// Default 30 deg (`ocp::DEFAULT_MAX_STEP_DEG`).
+    #[serde(default)]
+    pub max_step_deg: Option<StepBoundSpec>,
+}
+
+/// A per-step bound: a number of degrees, or `"off"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected a positive number of degrees or \"off\""
+)]
+pub enum StepBoundSpec {
+    /// The bound \[deg\].
+    Degrees(f64),
+    /// `"off"`.
+    Keyword(String),
 }
 
 /// A momentum condition: `"rest"` (zero), `"free"`, or the values \[N m s\].

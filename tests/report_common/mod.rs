@@ -114,6 +114,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             })
             .collect(),
         error: None,
+        quality: None,
     }
 }
 
