@@ -142,7 +142,11 @@ fn double_pendulum_swings_up() {
     // the torques to 1 %, no body turning more than 30 deg in one step.
     let q = &sol.quality;
     println!("J = {:.6}, {:?}", sol.objective, q.warnings);
-    assert!((sol.objective - 3.88).abs() < 0.01 * 3.88, "J = {}", sol.objective);
+    assert!(
+        (sol.objective - 3.88).abs() < 0.01 * 3.88,
+        "J = {}",
+        sol.objective
+    );
     assert!(q.resolved, "{:?}", q.warnings);
     assert!(q.balance_rel < 0.01 && q.energy_change > 19.6);
     assert!(q.max_body_rotation_deg.iter().all(|&d| d <= 30.0));

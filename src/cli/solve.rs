@@ -98,7 +98,10 @@ pub fn run(a: SolveArgs) -> u8 {
         "  residuals: DEL {:.1e}, pi_0 {:.1e}, pi_N {:.1e}, target {:.1e} m, bounds {:.1e}, g(q) {:.1e}",
         r.del_max, r.initial_momentum, r.final_momentum, r.target, r.bound_violation, r.holonomic
     );
-    say!("  {}", dmocc::report::quality_summary::quality_line(&sol.quality));
+    say!(
+        "  {}",
+        dmocc::report::quality_summary::quality_line(&sol.quality)
+    );
     for w in &sol.quality.warnings {
         eprintln!("warning: {name}: {w}");
     }

@@ -18,9 +18,9 @@ pub mod variables;
 
 pub use criteria::{criterion_by_name, CostTerm, Criterion, CRITERION_NAMES, PAPER_CRITERIA};
 pub use iterate::Iterate;
-pub use quality::{Quality, Thresholds};
 pub use problem::{
     InitialConfiguration, OptimalControlProblem, PathConstraint, ProblemError, Target,
 };
+pub use quality::{Quality, Thresholds};
 pub use transcription::{ScalingFactors, Transcription};
 pub use variables::{Layout, Var};

@@ -116,6 +116,14 @@ pub struct OptimalControlProblem {
     pub max_step: Option<f64>,
 }
 
+/// The durations \[s\] for which the NLP is numerically meaningful.
+pub const DURATION_RANGE: (f64, f64) = (1e-9, 1e9);
+
+/// The range of the problem's own scales (the reference torque, the objective at the
+/// start, the system's size) inside which the scaled NLP is representable in f64: squares
+/// and products of its magnitudes neither overflow nor underflow.
+pub const SCALE_RANGE: (f64, f64) = (1e-140, 1e140);
+
 /// The default per-step bound on rotational joint coordinates \[deg\] (see
 /// [`OptimalControlProblem::max_step`]); also the threshold above which the quality
 /// section calls a step under-resolved.
@@ -191,6 +199,12 @@ impl OptimalControlProblem {
             return Err(ProblemError::Invalid(format!(
                 "duration T must be positive and finite, got {}",
                 self.duration
+            )));
+        }
+        if !(DURATION_RANGE.0..=DURATION_RANGE.1).contains(&self.duration) {
+            return Err(ProblemError::Invalid(format!(
+                "duration T = {:e} s lies outside [{:e}, {:e}] s, where the NLP's scales (dt^3 in the jerks, dt^-2 in the kinetic energy) stay representable",
+                self.duration, DURATION_RANGE.0, DURATION_RANGE.1
             )));
         }
         if self.intervals < 4 {

@@ -112,9 +112,7 @@ pub fn rotational_dofs(system: &MultibodySystem) -> Vec<bool> {
 /// The rotation angle between two bodies' director frames \[rad\]:
 /// acos((sum_i d_i^a . d_i^b - 1) / 2).
 fn rotation_between(qa: &[f64], qb: &[f64], body: usize) -> f64 {
-    let frame = |q: &[f64]| {
-        Matrix3::from_column_slice(&q[12 * body + 3..12 * body + 12])
-    };
+    let frame = |q: &[f64]| Matrix3::from_column_slice(&q[12 * body + 3..12 * body + 12]);
     let trace = (frame(qa).transpose() * frame(qb)).trace();
     ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos()
 }
@@ -186,8 +184,8 @@ fn energy_and_work(
     });
     let energy: Vec<f64> = (0..=n)
         .map(|k| {
-            let pi = DVector::from_column_slice(&plain[k])
-                + if k == 0 { -left(0) } else { right(k) };
+            let pi =
+                DVector::from_column_slice(&plain[k]) + if k == 0 { -left(0) } else { right(k) };
             system.discrete_energy(&it.u[k], pi.as_slice())
         })
         .collect();
@@ -268,11 +266,10 @@ pub fn assess(
     };
     let rotational = rotational_dofs(&problem.system);
     let d = problem.dofs();
-    let joint_step: Vec<Vec<f64>> = it
-        .u
-        .windows(2)
-        .map(|w| (0..d).map(|i| (w[1][i] - w[0][i]).abs()).collect())
-        .collect();
+    let joint_step: Vec<Vec<f64>> =
+        it.u.windows(2)
+            .map(|w| (0..d).map(|i| (w[1][i] - w[0][i]).abs()).collect())
+            .collect();
     let max_joint_step = (0..d)
         .map(|i| joint_step.iter().map(|s| s[i]).fold(0.0f64, f64::max))
         .collect::<Vec<_>>();
@@ -287,7 +284,12 @@ pub fn assess(
         })
         .collect();
     let max_body_rotation_deg = (0..bodies)
-        .map(|b| body_rotation_deg.iter().map(|s| s[b]).fold(0.0f64, f64::max))
+        .map(|b| {
+            body_rotation_deg
+                .iter()
+                .map(|s| s[b])
+                .fold(0.0f64, f64::max)
+        })
         .collect::<Vec<_>>();
     let (replay_deviation, replay_failures, replay_windows) = match forcing {
         Forcing::JointTorques => replay(problem, it),

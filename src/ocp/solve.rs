@@ -22,8 +22,11 @@ pub enum SolveError {
 /// How to solve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
-    /// Ipopt settings. The defaults of [`SolveOptions::default`]: tol 1e-8 (the jerk criteria stall at about 2e-9 scaled dual infeasibility),
-    /// constr_viol_tol 1e-12, bound_relax_factor 0 (bounds hold exactly in the result),
+    /// Ipopt settings, applied to the scaled NLP (Ipopt sees the problem with the
+    /// transcription's scaling already applied, so every tolerance is relative to the
+    /// problem's own scales). The defaults of [`SolveOptions::default`]: tol 1e-8 (the jerk
+    /// criteria stall at about 2e-9 scaled dual infeasibility), constr_viol_tol 1e-9,
+    /// nlp_scaling_method none, bound_relax_factor 0 (bounds hold exactly in the result),
     /// mu_strategy adaptive, max_iter 3000.
     pub settings: Settings,
     /// Number of starts: the default guess plus `starts - 1` others. Default 1.
@@ -43,7 +46,8 @@ impl Default for SolveOptions {
             mu_strategy: Some(ipopt::MuStrategy::Adaptive),
             ..Settings::default()
         }
-        .with_option("constr_viol_tol", 1e-12)
+        .with_option("constr_viol_tol", 1e-9)
+        .with_option("nlp_scaling_method", "none")
         .with_option("bound_push", 1e-8)
         .with_option("bound_frac", 1e-8);
         SolveOptions {
@@ -136,15 +140,17 @@ struct Run {
     error: Option<String>,
 }
 
+/// Runs Ipopt on the scaled problem (so that every tolerance is relative to the problem's
+/// own scales) and returns the unscaled point.
 fn run_ipopt<P: ipopt::Problem>(
-    nlp: &mut P,
+    nlp: &mut ipopt::Scaled<P>,
     settings: &Settings,
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<Run, SolveError> {
     match Solver::new(settings.clone()).solve_with_callback(nlp, |r| progress(r)) {
         Ok(sol) => Ok(Run {
             status: sol.status,
-            x: Some(sol.x),
+            x: Some(nlp.unscale(&sol.x)),
             iterations: sol.iterations,
             seconds: sol.wall_time.as_secs_f64(),
             history: sol.history,
@@ -195,8 +201,9 @@ pub fn solve_from_with(
 ) -> Result<OcpSolution, SolveError> {
     let (run, mut trajectory) = match kind {
         TranscriptionKind::Reduced => {
-            let mut nlp = Transcription::new(problem.clone(), start)?;
-            let run = run_ipopt(&mut nlp, settings, progress)?;
+            let mut scaled = ipopt::Scaled::new(Transcription::new(problem.clone(), start)?);
+            let run = run_ipopt(&mut scaled, settings, progress)?;
+            let nlp = &scaled.inner;
             let x = match (&run.x, nlp.last_good_point()) {
                 (Some(x), _) => x.clone(),
                 (None, Some(good)) => good.to_vec(),
@@ -210,8 +217,10 @@ pub fn solve_from_with(
             (run, it)
         }
         TranscriptionKind::Redundant => {
-            let mut nlp = RedundantTranscription::new(problem.clone(), start)?;
-            let run = run_ipopt(&mut nlp, settings, progress)?;
+            let mut scaled =
+                ipopt::Scaled::new(RedundantTranscription::new(problem.clone(), start)?);
+            let run = run_ipopt(&mut scaled, settings, progress)?;
+            let nlp = &scaled.inner;
             let it = match &run.x {
                 Some(x) => Iterate::new(problem, nlp.joint_angles(x), nlp.torques(x)),
                 None => start.clone(),

@@ -81,18 +81,26 @@ enum FinalRows {
     },
 }
 
-/// How the NLP is scaled (spec section 3a).
+/// How the NLP is scaled (spec section 3a), from the problem itself: every factor is a
+/// physical magnitude of the problem, so the same physical problem in other units (or
+/// heavier, larger, without gravity) is the same scaled NLP.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScalingFactors {
-    /// Objective factor 1 / max(|J(x_0)|, max_i |dJ/dx_i(x_0)| s_i), with s_i = 1 rad for
-    /// angles and tau_ref for torques.
+    /// Objective factor 1 / max(|J(x_0)|, max_i |dJ/dx_i(x_0)| s_i), with s_i the natural
+    /// unit of variable i (1 rad, L, tau_ref, tau_ref / L).
     pub objective: f64,
-    /// Factor of the DEL and momentum rows, 1/(dt tau_ref).
+    /// Factor of the DEL and momentum rows of rotational coordinates, 1/(dt tau_ref); the
+    /// rows of translational coordinates get L/(dt tau_ref).
     pub dynamics: f64,
-    /// Factor of the target rows, 1/|target| (per metre).
+    /// Factor of the target and workspace rows, 1 / max(|target|, L/1000) (per metre).
     pub target: f64,
-    /// tau_ref: the largest static gravity torque at u_0 \[N m\].
+    /// tau_ref \[N m\]: the largest joint torque that the starting trajectory needs (its
+    /// inverse dynamics: gravity and inertia along the start), at least the inertial torque
+    /// lambda_max(P^T M P(u_0)) (1 rad) / T^2.
     pub reference_torque: f64,
+    /// L \[m\]: the system's size, the largest distance of a centre of mass from the origin
+    /// at u_0 or the largest radius of gyration.
+    pub reference_length: f64,
 }
 
 /// The DMOCC NLP of a problem, from a starting trajectory.
@@ -104,6 +112,7 @@ pub struct Transcription {
     final_rows: FinalRows,
     path_rows: Vec<PathRow>,
     step_rows: Vec<StepRow>,
+    rotational: Vec<bool>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
     hessian_structure: Vec<(usize, usize)>,
@@ -236,11 +245,13 @@ impl Transcription {
         let mut t = Transcription {
             path_rows,
             step_rows,
+            rotational: super::quality::rotational_dofs(&problem.system),
             scaling: ScalingFactors {
                 objective: 1.0,
                 dynamics: 1.0,
                 target: 1.0,
                 reference_torque: 1.0,
+                reference_length: 1.0,
             },
             problem,
             dynamics,
@@ -275,6 +286,7 @@ impl Transcription {
         t.hessian_index = pattern.index;
         t.hessian_sequence = pattern.sequence;
         t.scaling = t.automatic_scaling(start);
+        t.check_scales()?;
         Ok(t)
     }
 
@@ -342,27 +354,125 @@ impl Transcription {
         }
     }
 
-    fn automatic_scaling(&self, start: &Iterate) -> ScalingFactors {
-        let node0 = &start.nodes[0];
-        let static_torque = node0.jacobian.tr_mul(&self.dynamics.potential_gradient);
-        let mut tau_ref = static_torque.amax();
-        if tau_ref <= 1e-12 {
-            tau_ref = self
-                .problem
-                .torque_bounds
-                .iter()
-                .map(|&(lo, hi)| lo.abs().max(hi.abs()))
-                .filter(|v| v.is_finite() && *v > 0.0)
-                .fold(0.0, f64::max);
-            if tau_ref <= 0.0 {
-                tau_ref = 1.0;
+    /// Refuses problems whose own scales lie outside [`super::problem::SCALE_RANGE`].
+    fn check_scales(&self) -> Result<(), ProblemError> {
+        let (lo, hi) = super::problem::SCALE_RANGE;
+        let s = &self.scaling;
+        for (what, v, fix) in [
+            (
+                "the reference torque",
+                s.reference_torque,
+                "masses (density or mass) and gravity",
+            ),
+            (
+                "the system's size",
+                s.reference_length,
+                "the bodies' lengths",
+            ),
+            (
+                "the criterion's scale",
+                1.0 / s.objective,
+                "masses, lengths and the duration",
+            ),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v))
+                && !(what == "the criterion's scale" && s.objective == 1.0)
+            {
+                return Err(ProblemError::Invalid(format!(
+                    "{what} is {v:e} (SI units), outside [{lo:e}, {hi:e}] where the scaled NLP is representable: change {fix}"
+                )));
             }
         }
+        Ok(())
+    }
+
+    /// L: the largest centre-of-mass distance from the origin at u_0, or the largest
+    /// radius of gyration sqrt(tr J / m) of a body.
+    fn reference_length(&self, start: &Iterate) -> f64 {
+        let q = &start.nodes[0].q;
+        let mut l = 0.0f64;
+        for (k, body) in self.problem.system.bodies().iter().enumerate() {
+            let phi = nalgebra::Vector3::new(q[12 * k], q[12 * k + 1], q[12 * k + 2]);
+            l = l.max(phi.norm());
+            let e = &body.euler;
+            l = l.max((2.0 * (e[0] + e[1] + e[2]) / body.mass).sqrt());
+        }
+        if l.is_finite() && l > 0.0 {
+            l
+        } else {
+            1.0
+        }
+    }
+
+    /// tau_ref: the inverse dynamics of the start (the DEL rows with zero torques divided by
+    /// dt: what dt/2 (tau_{n-1} + tau_n) must balance), with the inertial floor.
+    fn reference_torque(&self, start: &Iterate, length: f64) -> f64 {
+        let d = self.layout.dofs;
+        let rotational = super::quality::rotational_dofs(&self.problem.system);
+        let bare = Iterate::new(
+            &self.problem,
+            start.u.clone(),
+            vec![vec![0.0; d]; start.intervals()],
+        );
+        let del = ReducedTerm::discrete_euler_lagrange(self.problem.dt());
+        let mut tau = 0.0f64;
+        for node in 1..self.layout.intervals {
+            let e = self.dynamics.value(&del, &bare.around(node, &del));
+            for (i, v) in e.iter().enumerate() {
+                // A force on a translation does tau = F L of torque.
+                let unit = if rotational[i] { 1.0 } else { length };
+                tau = tau.max(v.abs() * unit / self.problem.dt());
+            }
+        }
+        let static_torque = start.nodes[0]
+            .jacobian
+            .tr_mul(&self.dynamics.potential_gradient);
+        for (i, v) in static_torque.iter().enumerate() {
+            tau = tau.max(v.abs() * if rotational[i] { 1.0 } else { length });
+        }
+        let inertia = self
+            .problem
+            .system
+            .reduced_mass(&start.nodes[0])
+            .symmetric_eigenvalues()
+            .amax();
+        let t = self.problem.duration;
+        let floor = inertia / (t * t);
+        let tau = tau.max(floor);
+        if tau.is_finite() && tau > 0.0 {
+            tau
+        } else {
+            1.0
+        }
+    }
+
+    /// The natural unit of every variable: 1 rad, L for translations, tau_ref for torques,
+    /// tau_ref / L for forces.
+    fn variable_units(&self, tau_ref: f64, length: f64) -> Vec<f64> {
+        let rotational = super::quality::rotational_dofs(&self.problem.system);
+        let mut units = vec![1.0; self.layout.len()];
+        for n in 0..=self.layout.intervals {
+            for (i, &rot) in rotational.iter().enumerate() {
+                if let Some(j) = self.layout.index(Var::U(n, i)) {
+                    units[j] = if rot { 1.0 } else { length };
+                }
+                if n < self.layout.intervals {
+                    if let Some(j) = self.layout.index(Var::Tau(n, i)) {
+                        units[j] = if rot { tau_ref } else { tau_ref / length };
+                    }
+                }
+            }
+        }
+        units
+    }
+
+    fn automatic_scaling(&self, start: &Iterate) -> ScalingFactors {
+        let length = self.reference_length(start);
+        let tau_ref = self.reference_torque(start, length);
         let f0 = self.problem.criterion.value(&self.context(), start).abs();
-        // The largest change of J that a unit change of one variable makes (1 rad, or
-        // tau_ref): for stiff criteria (the jerks) this exceeds |J| by orders of
-        // magnitude, and scaling by 1/|J| alone would put the scaled dual infeasibility's
-        // rounding floor above Ipopt's tol.
+        // The largest change of J that a unit change of one variable makes: for stiff
+        // criteria (the jerks) this exceeds |J| by orders of magnitude, and scaling by
+        // 1/|J| alone would put the scaled dual infeasibility's rounding floor above tol.
         let mut grad = vec![0.0; self.layout.len()];
         for (w, term) in &self.problem.criterion.terms {
             let mut sink = DenseGradient {
@@ -372,11 +482,11 @@ impl Transcription {
             };
             term.gradient(&self.context(), start, &mut sink);
         }
-        let tau_from = self.layout.u_count();
+        let units = self.variable_units(tau_ref, length);
         let sensitivity = grad
             .iter()
-            .enumerate()
-            .map(|(i, g)| g.abs() * if i >= tau_from { tau_ref } else { 1.0 })
+            .zip(&units)
+            .map(|(g, s)| g.abs() * s)
             .fold(0.0f64, f64::max);
         let f_ref = f0.max(sensitivity);
         let target = match &self.final_rows {
@@ -384,12 +494,12 @@ impl Transcription {
                 1.0 / targets
                     .iter()
                     .map(|t| t.position.norm())
-                    .fold(1e-2, f64::max)
+                    .fold(1e-3 * length, f64::max)
             }
-            _ => 1.0,
+            _ => 1.0 / length,
         };
         ScalingFactors {
-            objective: if f_ref.is_finite() && f_ref > 1e-300 {
+            objective: if f_ref.is_finite() && f_ref > 0.0 {
                 1.0 / f_ref
             } else {
                 1.0
@@ -397,6 +507,7 @@ impl Transcription {
             dynamics: 1.0 / (self.problem.dt() * tau_ref),
             target,
             reference_torque: tau_ref,
+            reference_length: length,
         }
     }
 
@@ -446,7 +557,6 @@ impl Transcription {
         }
         g
     }
-
 
     /// The largest violation of the path constraints along the trajectory (0: all hold).
     pub fn path_violation(&self, it: &Iterate) -> f64 {
@@ -508,10 +618,26 @@ impl Transcription {
         if self.path_rows.first().is_some_and(|p| row >= p.row) {
             return self.scaling.target;
         }
+        let translational = |dof: usize| !self.rotational[dof];
         match &self.final_rows {
             FinalRows::Points { first_row, .. } if row >= *first_row => self.scaling.target,
-            FinalRows::Configuration { first_row, .. } if row >= *first_row => 1.0,
-            _ => self.scaling.dynamics,
+            FinalRows::Configuration { first_row, .. } if row >= *first_row => {
+                let dof = row - first_row;
+                if translational(dof) {
+                    self.scaling.target
+                } else {
+                    1.0
+                }
+            }
+            _ => {
+                // The dynamics rows come in groups of d, one per coordinate.
+                let dof = row % self.layout.dofs;
+                if translational(dof) {
+                    self.scaling.dynamics * self.scaling.reference_length
+                } else {
+                    self.scaling.dynamics
+                }
+            }
         }
     }
 
@@ -856,7 +982,12 @@ impl Problem for Transcription {
         }
         Some(Scaling {
             objective: self.scaling.objective,
-            variables: None,
+            variables: Some(
+                self.variable_units(self.scaling.reference_torque, self.scaling.reference_length)
+                    .iter()
+                    .map(|u| 1.0 / u)
+                    .collect(),
+            ),
             constraints: Some(
                 (0..self.constraint_count)
                     .map(|r| self.row_scale(r))

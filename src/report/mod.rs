@@ -5,8 +5,8 @@ pub use solution_file::{SolutionFile, SolutionFileError};
 pub mod figures;
 pub mod html;
 pub mod png;
-pub mod spiral;
 pub mod quality_summary;
+pub mod spiral;
 pub mod tables;
 
 pub use figures::FigureError;

@@ -28,7 +28,10 @@ pub fn largest_rotation(q: &Quality) -> (usize, f64) {
         .iter()
         .copied()
         .enumerate()
-        .fold((0, 0.0), |best, (b, d)| if d > best.1 { (b, d) } else { best })
+        .fold(
+            (0, 0.0),
+            |best, (b, d)| if d > best.1 { (b, d) } else { best },
+        )
 }
 
 /// The short verdict of a table cell: `yes`, or `no: balance 43 %, 70 deg/step`.
@@ -48,7 +51,11 @@ pub fn resolution_cell(q: Option<&Quality>) -> String {
             format!(
                 "no: balance {:.2} %, {step:.0} deg/step{}",
                 100.0 * q.balance_rel,
-                if q.step_bound_active > 0 { ", step bound active" } else { "" }
+                if q.step_bound_active > 0 {
+                    ", step bound active"
+                } else {
+                    ""
+                }
             )
         }
     }

@@ -472,6 +472,17 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         ));
     }
     ctx.positive("time.duration".into(), spec.time.duration)?;
+    let (t_lo, t_hi) = crate::ocp::problem::DURATION_RANGE;
+    if !(t_lo..=t_hi).contains(&spec.time.duration) {
+        return Err(ctx.err(
+            "time.duration",
+            format!(
+                "T = {:e} s is outside [{t_lo:e}, {t_hi:e}] s, where the NLP's scales stay representable",
+                spec.time.duration
+            ),
+            "give the duration in seconds within that range",
+        ));
+    }
     if spec.time.intervals < 4 {
         return Err(ctx.err(
             "time.intervals",
