@@ -24,6 +24,11 @@ pub struct SolveArgs {
     /// DIR/guess.json, in the solution file format with status `initial_guess`.
     #[arg(long)]
     write_guess: bool,
+    /// Re-solve on grids of 2N, 4N, ... from the interpolated solution until the objective
+    /// changes by less than this relative amount and the quality section is clean (at most
+    /// N = 1600); writes the finest solution with the sequence of grids.
+    #[arg(long, value_name = "REL_TOL", num_args = 0..=1, default_missing_value = "1e-3")]
+    refine: Option<f64>,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -74,11 +79,64 @@ pub fn run(a: SolveArgs) -> u8 {
             return exit::EVALUATION;
         }
     };
+    let (s, sol, levels) = match a.refine {
+        None => (s, sol, None),
+        Some(rel_tol) => {
+            if !(rel_tol.is_finite() && rel_tol > 0.0) {
+                eprintln!("error: --refine {rel_tol}: give a positive relative change, e.g. 1e-3");
+                return exit::USAGE;
+            }
+            let options = dmocc::ocp::refine::RefineOptions {
+                rel_tol,
+                ..Default::default()
+            };
+            let mut progress = Progress::new(&name, a.overrides.quiet);
+            let r =
+                dmocc::ocp::refine::refine(&s.problem, sol, &s.options, &options, &mut |k, r| {
+                    progress.update(k, r)
+                });
+            progress.finish();
+            match r {
+                Ok(r) => {
+                    for l in &r.levels {
+                        say!(
+                            "  refine: N = {:5}  {}  objective {:.10e}  balance {:.3} %  largest step {:.1} deg  {}",
+                            l.intervals,
+                            l.status,
+                            l.objective,
+                            100.0 * l.balance_rel,
+                            l.largest_step_deg,
+                            if l.resolved { "resolved" } else { "under-resolved" }
+                        );
+                    }
+                    if !r.converged {
+                        eprintln!("warning: {name}: refinement stopped before the objective settled (finest N = {})", r.problem.intervals);
+                    }
+                    let mut fine = s.clone();
+                    fine.problem = r.problem;
+                    (fine, r.solution, Some(r.levels))
+                }
+                Err(e) => {
+                    eprintln!("error: {}: refinement: {e}", s.file);
+                    return exit::EVALUATION;
+                }
+            }
+        }
+    };
     let dir = a
         .out
         .unwrap_or_else(|| super::default_out(&s.name).join(&name));
     let file = match write_solution(&dir, &s, &sol) {
-        Ok(f) => f,
+        Ok(mut f) => {
+            if levels.is_some() {
+                f.refinement = levels;
+                if let Err(e) = f.write(&dir.join("solution.json")) {
+                    eprintln!("error: {e}");
+                    return exit::OTHER;
+                }
+            }
+            f
+        }
         Err(e) => {
             eprintln!("error: {e}");
             return exit::OTHER;
@@ -151,6 +209,7 @@ fn write_guess(
             interrupted: false,
         },
         error: None,
+        scale_check: Default::default(),
         quality: dmocc::ocp::quality::assess(
             &s.problem,
             &guess,

@@ -12,6 +12,7 @@ pub mod iterate;
 pub mod problem;
 pub mod quality;
 pub mod redundant;
+pub mod refine;
 pub mod solve;
 pub mod transcription;
 pub mod variables;

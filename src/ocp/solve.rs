@@ -25,7 +25,7 @@ pub struct SolveOptions {
     /// Ipopt settings, applied to the scaled NLP (Ipopt sees the problem with the
     /// transcription's scaling already applied, so every tolerance is relative to the
     /// problem's own scales). The defaults of [`SolveOptions::default`]: tol 1e-8 (the jerk
-    /// criteria stall at about 2e-9 scaled dual infeasibility), constr_viol_tol 1e-9,
+    /// criteria stall at about 2e-9 scaled dual infeasibility), constr_viol_tol 1e-10,
     /// nlp_scaling_method none, bound_relax_factor 0 (bounds hold exactly in the result),
     /// mu_strategy adaptive, max_iter 3000.
     pub settings: Settings,
@@ -46,7 +46,7 @@ impl Default for SolveOptions {
             mu_strategy: Some(ipopt::MuStrategy::Adaptive),
             ..Settings::default()
         }
-        .with_option("constr_viol_tol", 1e-9)
+        .with_option("constr_viol_tol", 1e-10)
         .with_option("nlp_scaling_method", "none")
         .with_option("bound_push", 1e-8)
         .with_option("bound_frac", 1e-8);
@@ -87,6 +87,8 @@ pub struct OcpSolution {
     /// How well the trajectory resolves the motion (work-energy balance, largest steps,
     /// replay) and whether it counts as resolved.
     pub quality: super::quality::Quality,
+    /// The check of the solve's scales in physical units (and the re-solves it caused).
+    pub scale_check: ScaleCheck,
 }
 
 /// What a multi-start found.
@@ -192,7 +194,86 @@ pub fn solve_from(
 /// joint angles (read back from the directors for the redundant transcription); after an
 /// evaluation error it is the last point evaluated with finite numbers (the reduced
 /// transcription) or the start (the redundant one).
+///
+/// After a success the scales are checked in physical units: the NLP was scaled by the
+/// magnitudes of the start (the torques it needs, the criterion's value and sensitivity);
+/// when those of the solution differ by more than [`RESCALE_RATIO`], Ipopt's tolerances
+/// meant something else at the solution than at the start, and the problem is solved
+/// again from the solution with its own scales (at most twice). [`ScaleCheck`] records it.
 pub fn solve_from_with(
+    problem: &OptimalControlProblem,
+    start: &Iterate,
+    settings: &Settings,
+    kind: TranscriptionKind,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+) -> Result<OcpSolution, SolveError> {
+    let mut sol = solve_once(problem, start, settings, kind, progress)?;
+    let mut from = start.clone();
+    for _ in 0..2 {
+        if !sol.status.is_success() {
+            break;
+        }
+        let ratio = scale_ratio(problem, &from, &sol.trajectory)?;
+        sol.scale_check.scale_ratio = ratio;
+        if ratio <= RESCALE_RATIO {
+            break;
+        }
+        let again = solve_once(problem, &sol.trajectory, settings, kind, progress)?;
+        let mut check = sol.scale_check.clone();
+        check.resolves += 1;
+        check.objective_change = (again.objective - sol.objective) / sol.objective.abs();
+        let (iterations, seconds) = (sol.iterations, sol.solve_seconds);
+        from = sol.trajectory.clone();
+        sol = again;
+        sol.iterations += iterations;
+        sol.solve_seconds += seconds;
+        check.scale_ratio = scale_ratio(problem, &from, &sol.trajectory)?;
+        sol.scale_check = check;
+    }
+    Ok(sol)
+}
+
+/// The ratio above which the scales of a solution and of its start count as different.
+pub const RESCALE_RATIO: f64 = 10.0;
+
+/// The physical check of a solve's scales.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ScaleCheck {
+    /// The largest ratio (>= 1) between the scales of the start and of the solution: the
+    /// reference torque and the objective's scale.
+    pub scale_ratio: f64,
+    /// How many times the problem was solved again with the solution's scales.
+    pub resolves: usize,
+    /// The relative change of the objective by the last re-solve (0: none).
+    pub objective_change: f64,
+}
+
+/// max(r, 1/r) over the ratios of the reference torque and of the objective scale between
+/// the transcriptions started from `a` and from `b`.
+fn scale_ratio(
+    problem: &OptimalControlProblem,
+    a: &Iterate,
+    b: &Iterate,
+) -> Result<f64, SolveError> {
+    let sa = Transcription::new(problem.clone(), a)?
+        .scaling_factors()
+        .clone();
+    let sb = Transcription::new(problem.clone(), b)?
+        .scaling_factors()
+        .clone();
+    let r = |x: f64, y: f64| {
+        let q = (x / y).abs();
+        if q.is_finite() && q > 0.0 {
+            q.max(1.0 / q)
+        } else {
+            f64::INFINITY
+        }
+    };
+    Ok(r(sa.reference_torque, sb.reference_torque).max(r(sa.objective, sb.objective)))
+}
+
+/// One Ipopt solve from `start`, with the scales of `start`.
+fn solve_once(
     problem: &OptimalControlProblem,
     start: &Iterate,
     settings: &Settings,
@@ -244,6 +325,7 @@ pub fn solve_from_with(
     );
     Ok(OcpSolution {
         quality,
+        scale_check: ScaleCheck::default(),
         criterion: problem.criterion.name(),
         status,
         objective,

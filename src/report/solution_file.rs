@@ -129,6 +129,13 @@ pub struct SolutionFile {
     /// warnings); absent in files written before it existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quality: Option<crate::ocp::Quality>,
+    /// The grids of a refinement that ended on this solution (`--refine`), coarsest first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Vec<crate::ocp::refine::RefineLevel>>,
+    /// The check of the solve's scales at the solution (re-solves with the solution's own
+    /// scales when they differed from the start's by more than a factor 10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_check: Option<crate::ocp::solve::ScaleCheck>,
 }
 
 impl SolutionFile {
@@ -213,6 +220,8 @@ impl SolutionFile {
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),
             quality: Some(solution.quality.clone()),
+            refinement: None,
+            scale_check: Some(solution.scale_check.clone()),
         }
     }
 

@@ -115,6 +115,8 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             .collect(),
         error: None,
         quality: None,
+        refinement: None,
+        scale_check: None,
     }
 }
 
