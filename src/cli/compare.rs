@@ -65,7 +65,7 @@ pub fn run(a: CompareArgs) -> u8 {
                 continue;
             }
         };
-        match write_solution(&dir.join(name), s, &sol) {
+        match write_solution(&dir.join(super::paths::component(name)), s, &sol) {
             Ok(f) => {
                 say!(
                     "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",

@@ -15,6 +15,7 @@ macro_rules! say {
 mod check;
 mod compare;
 mod output;
+mod paths;
 mod plot;
 mod progress;
 mod simulate;
@@ -150,7 +151,8 @@ pub fn status_code(status: dmocc::ipopt::Status) -> u8 {
     }
 }
 
-/// The default output folder of a scenario: out/<scenario name>.
+/// The default output folder of a scenario: out/<scenario name> (the name made one safe
+/// path component, see [`paths::component`]).
 pub fn default_out(name: &str) -> PathBuf {
-    PathBuf::from("out").join(name)
+    PathBuf::from("out").join(paths::component(name))
 }

@@ -40,7 +40,7 @@ fn read_torques(path: &Path, d: usize) -> Result<(Rows, Option<Rows>), String> {
         }
         return Ok((f.tau, Some(f.u)));
     }
-    let text = std::fs::read_to_string(path)
+    let text = dmocc::scenario::input::read_text(path, dmocc::scenario::input::DATA_LIMIT)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let mut rows = Vec::new();
     for (line_no, line) in text.lines().enumerate() {

@@ -51,7 +51,7 @@ pub fn run(a: SolveArgs) -> u8 {
     let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+        .unwrap_or_else(|| super::default_out(&s.name).join(super::paths::component(&name)));
     if a.write_guess {
         let guess = start
             .clone()
@@ -76,7 +76,7 @@ pub fn run(a: SolveArgs) -> u8 {
     };
     let dir = a
         .out
-        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+        .unwrap_or_else(|| super::default_out(&s.name).join(super::paths::component(&name)));
     let file = match write_solution(&dir, &s, &sol) {
         Ok(f) => f,
         Err(e) => {

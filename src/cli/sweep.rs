@@ -217,7 +217,8 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 
 /// A folder-name-safe short label of a point, e.g. `target.z=0.04_T=0.5`.
 fn label(axes: &[Axis], at: &[usize]) -> String {
-    axes.iter()
+    let joined = axes
+        .iter()
         .zip(at)
         .map(|(a, &j)| {
             let key = a.name.replace('[', ".").replace(']', "");
@@ -233,7 +234,8 @@ fn label(axes: &[Axis], at: &[usize]) -> String {
                 .collect::<String>()
         })
         .collect::<Vec<_>>()
-        .join("_")
+        .join("_");
+    super::paths::component(&joined)
 }
 
 /// The base text: the scenario with its name made explicit and the criterion replaced.
@@ -471,8 +473,9 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         .collect::<Result<_, _>>()
         .map_err(|m| (exit::USAGE, m))?;
     let shown = a.scenario.display().to_string();
-    let text = std::fs::read_to_string(&a.scenario)
-        .map_err(|e| input(format!("{shown}: cannot read: {e}")))?;
+    let text =
+        dmocc::scenario::input::read_text(&a.scenario, dmocc::scenario::input::SCENARIO_LIMIT)
+            .map_err(|e| input(format!("{shown}: cannot read: {e}")))?;
     let base = base_text(&text, &a.scenario, a.criterion.as_deref()).map_err(input)?;
     let base_scenario = dmocc::scenario::parse(&base, &shown).map_err(|e| input(e.to_string()))?;
     let out = a

@@ -1,7 +1,10 @@
 //! `solution.json`: a solved (or failed) problem as spec section 5 describes it.
 //!
 //! Numbers are written by serde_json's shortest round-trip formatting and read back with
-//! its exact float parser, so every f64 reads back bit for bit.
+//! its exact float parser, so every f64 reads back bit for bit. JSON has no NaN or
+//! infinity: those are written as the strings `"NaN"`, `"inf"` and `"-inf"` (as Rust
+//! prints them, and as trajectory.csv holds them) and read back as such; `null` (what
+//! older versions wrote) reads as NaN. See [`numbers`].
 use crate::ipopt::IterationRecord;
 use crate::ocp::checks::Residuals;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
@@ -48,12 +51,16 @@ pub struct HistoryRow {
     /// Iteration.
     pub iteration: usize,
     /// Objective (as Ipopt reports it).
+    #[serde(with = "numbers::one")]
     pub objective: f64,
     /// Primal infeasibility.
+    #[serde(with = "numbers::one")]
     pub inf_pr: f64,
     /// Dual infeasibility.
+    #[serde(with = "numbers::one")]
     pub inf_du: f64,
     /// Barrier parameter.
+    #[serde(with = "numbers::one")]
     pub mu: f64,
     /// Whether in the restoration phase.
     pub restoration: bool,
@@ -72,6 +79,10 @@ pub struct Starts {
     pub best: usize,
     /// Objective of every start (null where it failed).
     pub objectives: Vec<Option<f64>>,
+    /// Whether the multi-start was interrupted (Ctrl-C, SIGTERM) before every start ran:
+    /// the result is the best of the starts tried, and a sweep solves the point again.
+    #[serde(default)]
+    pub interrupted: bool,
 }
 
 /// The contents of `solution.json`.
@@ -85,12 +96,15 @@ pub struct SolutionFile {
     /// Ipopt's status (its name, e.g. `Solve_Succeeded`).
     pub status: String,
     /// Objective value of the criterion (without any tie-break term).
+    #[serde(with = "numbers::one")]
     pub objective: f64,
     /// Ipopt iterations.
     pub iterations: usize,
     /// Wall time of the solve \[s\].
+    #[serde(with = "numbers::one")]
     pub solve_seconds: f64,
     /// Time step \[s\].
+    #[serde(with = "numbers::one")]
     pub dt: f64,
     /// Number of intervals N.
     #[serde(rename = "N")]
@@ -98,24 +112,34 @@ pub struct SolutionFile {
     /// Names of the generalised coordinates (one per joint angle).
     pub joints: Vec<String>,
     /// Node times t_0..t_N \[s\].
+    #[serde(with = "numbers::list")]
     pub t: Vec<f64>,
     /// u_0..u_N \[rad\], one row per node.
+    #[serde(with = "numbers::rows")]
     pub u: Vec<Vec<f64>>,
     /// tau_0..tau_{N-1} \[N m\], one row per interval.
+    #[serde(with = "numbers::rows")]
     pub tau: Vec<Vec<f64>>,
     /// Target point (fingertip) at every node \[m\] (empty without a point target).
+    #[serde(with = "numbers::rows")]
     pub tip: Vec<Vec<f64>>,
     /// Every criterion's value on this solution.
+    #[serde(with = "numbers::map")]
     pub criteria: BTreeMap<String, f64>,
     /// Discrete momenta pi_0..pi_N \[N m s\].
+    #[serde(with = "numbers::rows")]
     pub momentum: Vec<Vec<f64>>,
     /// Kinetic energy 1/2 pi_n^T (P^T M P)^{-1} pi_n at every node \[J\].
+    #[serde(with = "numbers::list")]
     pub kinetic_energy: Vec<f64>,
     /// Times of the tip jerk values (the centre t_{n+3/2} of each third difference) \[s\].
+    #[serde(with = "numbers::list")]
     pub jerk_t: Vec<f64>,
     /// |j_n| of the tip, with rest nodes \[m/s^3\].
+    #[serde(with = "numbers::list")]
     pub jerk: Vec<f64>,
     /// Constraint checks.
+    #[serde(with = "numbers::residuals")]
     pub residuals: Residuals,
     /// Multi-start summary.
     pub starts: Starts,
@@ -205,6 +229,7 @@ impl SolutionFile {
                     .iter()
                     .map(|o| o.is_finite().then_some(*o))
                     .collect(),
+                interrupted: solution.starts.interrupted,
             },
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),
@@ -222,15 +247,17 @@ impl SolutionFile {
 
     /// Reads and checks a solution file.
     pub fn read(path: &Path) -> Result<Self, SolutionFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SolutionFileError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = crate::scenario::input::read_text(path, crate::scenario::input::DATA_LIMIT)
+            .map_err(|source| SolutionFileError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
         Self::parse(&text, &path.display().to_string())
     }
 
     /// Parses and checks the text of a solution file; `path` names it in errors.
     pub fn parse(text: &str, path: &str) -> Result<Self, SolutionFileError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let file: SolutionFile = serde_json::from_str(text).map_err(|e| {
             let field = top_level_field_at(text, e.line(), e.column());
             SolutionFileError::Format {
@@ -254,6 +281,24 @@ impl SolutionFile {
             message,
         };
         let d = self.joints.len();
+        if d == 0 {
+            return Err(bad(
+                "joints",
+                "is empty: a solution has one name per joint angle".into(),
+            ));
+        }
+        if self.n == 0 {
+            return Err(bad(
+                "N",
+                "is 0: a trajectory has at least one interval".into(),
+            ));
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(bad(
+                "dt",
+                format!("must be a positive finite time step, got {}", self.dt),
+            ));
+        }
         if self.t.len() != self.n + 1 {
             return Err(bad(
                 "t",
@@ -287,6 +332,55 @@ impl SolutionFile {
             .all(|v| v.is_finite());
         if !finite {
             return Err(bad("u/tau/tip/t", "holds a non-finite number".into()));
+        }
+        // The node times t_k = k dt (to rounding): increasing from 0, as dt says.
+        let tol = 1e-9 * self.dt * (self.n as f64).max(1.0);
+        if let Some(k) = (0..=self.n).find(|&k| (self.t[k] - k as f64 * self.dt).abs() > tol) {
+            return Err(bad(
+                "t",
+                format!(
+                    "t[{k}] = {} is not k dt = {} (the node times are 0, dt, 2 dt, ..., N dt with dt = {})",
+                    self.t[k],
+                    k as f64 * self.dt,
+                    self.dt
+                ),
+            ));
+        }
+        if !self.momentum.is_empty()
+            && (self.momentum.len() != self.n + 1 || self.momentum.iter().any(|r| r.len() != d))
+        {
+            return Err(bad(
+                "momentum",
+                format!("needs N + 1 = {} rows of {d}", self.n + 1),
+            ));
+        }
+        if !self.kinetic_energy.is_empty() && self.kinetic_energy.len() != self.n + 1 {
+            return Err(bad(
+                "kinetic_energy",
+                format!(
+                    "has {} entries, N + 1 = {}",
+                    self.kinetic_energy.len(),
+                    self.n + 1
+                ),
+            ));
+        }
+        if self.jerk.len() != self.jerk_t.len() {
+            return Err(bad(
+                "jerk",
+                format!(
+                    "has {} entries, `jerk_t` {}",
+                    self.jerk.len(),
+                    self.jerk_t.len()
+                ),
+            ));
+        }
+        if self.starts.best > self.starts.tried.max(1)
+            || self.starts.reached_best > self.starts.tried.max(1)
+        {
+            return Err(bad(
+                "starts",
+                "`best` and `reached_best` cannot exceed `tried`".into(),
+            ));
         }
         Ok(())
     }
@@ -346,6 +440,191 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SolutionFileErr
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    // On any failure (a full disk, `path` a directory) the temporary file is removed.
+    let written = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written.map_err(io)
+}
+
+/// serde for f64 fields that may hold NaN or infinities: finite numbers as JSON numbers,
+/// NaN, +inf and -inf as the strings `"NaN"`, `"inf"`, `"-inf"`; reading also takes
+/// `null` as NaN (older files) and `"+inf"`, `"infinity"`, `"-infinity"`, `"nan"`.
+pub mod numbers {
+    use crate::ocp::checks::Residuals;
+    use serde::de::{self, Deserializer, Visitor};
+    use serde::{Deserialize, Serialize, Serializer};
+    use std::collections::BTreeMap;
+
+    /// One f64 with the representation above.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Num(pub f64);
+
+    impl Serialize for Num {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let x = self.0;
+            if x.is_finite() {
+                s.serialize_f64(x)
+            } else if x.is_nan() {
+                s.serialize_str("NaN")
+            } else if x > 0.0 {
+                s.serialize_str("inf")
+            } else {
+                s.serialize_str("-inf")
+            }
+        }
+    }
+
+    struct NumVisitor;
+
+    impl<'de> Visitor<'de> for NumVisitor {
+        type Value = Num;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a number, or \"NaN\", \"inf\" or \"-inf\"")
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
+            Ok(Num(v))
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
+            Ok(Num(v as f64))
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
+            Ok(Num(v as f64))
+        }
+        fn visit_unit<E: de::Error>(self) -> Result<Num, E> {
+            Ok(Num(f64::NAN))
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<Num, E> {
+            match v.to_ascii_lowercase().as_str() {
+                "nan" => Ok(Num(f64::NAN)),
+                "inf" | "+inf" | "infinity" | "+infinity" => Ok(Num(f64::INFINITY)),
+                "-inf" | "-infinity" => Ok(Num(f64::NEG_INFINITY)),
+                _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+            }
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Num {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Num, D::Error> {
+            d.deserialize_any(NumVisitor)
+        }
+    }
+
+    /// One f64.
+    pub mod one {
+        use super::*;
+        /// Writes one number.
+        pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+            Num(*x).serialize(s)
+        }
+        /// Reads one number.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+            Ok(Num::deserialize(d)?.0)
+        }
+    }
+
+    /// A list of f64.
+    pub mod list {
+        use super::*;
+        /// Writes the list.
+        pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            s.collect_seq(v.iter().map(|x| Num(*x)))
+        }
+        /// Reads the list.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            Ok(Vec::<Num>::deserialize(d)?
+                .into_iter()
+                .map(|n| n.0)
+                .collect())
+        }
+    }
+
+    /// Rows of f64.
+    pub mod rows {
+        use super::*;
+        /// Writes the rows.
+        pub fn serialize<S: Serializer>(v: &[Vec<f64>], s: S) -> Result<S::Ok, S::Error> {
+            s.collect_seq(
+                v.iter()
+                    .map(|r| r.iter().map(|x| Num(*x)).collect::<Vec<_>>()),
+            )
+        }
+        /// Reads the rows.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+            Ok(Vec::<Vec<Num>>::deserialize(d)?
+                .into_iter()
+                .map(|r| r.into_iter().map(|n| n.0).collect())
+                .collect())
+        }
+    }
+
+    /// A map from names to f64.
+    pub mod map {
+        use super::*;
+        /// Writes the map.
+        pub fn serialize<S: Serializer>(
+            m: &BTreeMap<String, f64>,
+            s: S,
+        ) -> Result<S::Ok, S::Error> {
+            s.collect_map(m.iter().map(|(k, v)| (k, Num(*v))))
+        }
+        /// Reads the map.
+        pub fn deserialize<'de, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<BTreeMap<String, f64>, D::Error> {
+            Ok(BTreeMap::<String, Num>::deserialize(d)?
+                .into_iter()
+                .map(|(k, n)| (k, n.0))
+                .collect())
+        }
+    }
+
+    /// [`Residuals`] with every number in this representation.
+    pub mod residuals {
+        use super::*;
+
+        #[derive(Serialize, Deserialize)]
+        struct Text {
+            del_max: Num,
+            initial_momentum: Num,
+            final_momentum: Num,
+            target: Num,
+            bound_violation: Num,
+            holonomic: Num,
+            #[serde(default = "zero")]
+            path: Num,
+        }
+
+        fn zero() -> Num {
+            Num(0.0)
+        }
+
+        /// Writes the residuals.
+        pub fn serialize<S: Serializer>(r: &Residuals, s: S) -> Result<S::Ok, S::Error> {
+            Text {
+                del_max: Num(r.del_max),
+                initial_momentum: Num(r.initial_momentum),
+                final_momentum: Num(r.final_momentum),
+                target: Num(r.target),
+                bound_violation: Num(r.bound_violation),
+                holonomic: Num(r.holonomic),
+                path: Num(r.path),
+            }
+            .serialize(s)
+        }
+        /// Reads the residuals.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Residuals, D::Error> {
+            let t = Text::deserialize(d)?;
+            Ok(Residuals {
+                del_max: t.del_max.0,
+                initial_momentum: t.initial_momentum.0,
+                final_momentum: t.final_momentum.0,
+                target: t.target.0,
+                bound_violation: t.bound_violation.0,
+                holonomic: t.holonomic.0,
+                path: t.path.0,
+            })
+        }
+    }
 }

@@ -1137,8 +1137,22 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
     if let Some(seed) = s.seed {
         options.seed = seed;
     }
+    let mut given = Vec::new();
     for (name, value) in &s.options {
         let field = format!("solver.options.{name}");
+        let dedicated = match name.as_str() {
+            "tol" => s.tol.is_some(),
+            "max_iter" => s.max_iter.is_some(),
+            "print_level" => s.print_level.is_some(),
+            _ => false,
+        };
+        if dedicated {
+            return Err(ctx.err(
+                field,
+                format!("conflicts with `solver.{name}`, which is also given"),
+                format!("give `{name}` once: remove it from [solver.options] or from [solver]"),
+            ));
+        }
         let v = match value {
             toml::Value::String(s) => OptionValue::Str(s.clone()),
             toml::Value::Float(x) if x.is_finite() => OptionValue::Num(*x),
@@ -1164,6 +1178,25 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
                 ))
             }
         };
+        given.push((name.clone(), v));
+    }
+    // Ipopt itself decides which names, types and ranges it takes.
+    let taken = if given.is_empty() {
+        given
+    } else {
+        super::probe::probe_options(&given).map_err(|e| {
+            let name = match &e {
+                crate::ipopt::Error::InvalidOption { name, .. } => name.clone(),
+                _ => String::new(),
+            };
+            ctx.err(
+                format!("solver.options.{name}").trim_end_matches('.'),
+                format!("{e}: Ipopt 3.11 has no option of this name, or it takes another type or range"),
+                "correct the name, or give a value of the type and range Ipopt's documentation lists for it (https://coin-or.github.io/Ipopt/OPTIONS.html)",
+            )
+        })?
+    };
+    for (name, v) in taken {
         options.settings = options.settings.with_option(name, v);
     }
     options

@@ -268,15 +268,17 @@ impl Locator {
 
     fn find_headers(&mut self, text: &str) {
         // A `[header]` starts its line, and what follows the brackets is a key (an array
-        // value on its own line starts with a number, string, table or array).
+        // value on its own line starts with a number, string, table or array). The line
+        // starts are indexed once, so that a long one-line array stays linear.
+        let line_starts: Vec<usize> = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
         let is_header = |start: usize| {
-            let (Some(before), Some(after)) = (text.get(..start), text.get(start..)) else {
+            let Some(after) = text.get(start..) else {
                 return false;
             };
-            let line_start = before
-                .rsplit('\n')
-                .next()
-                .is_some_and(|l| l.trim().is_empty());
+            let line = line_starts[line_starts.partition_point(|&s| s <= start) - 1];
+            let line_start = text.get(line..start).is_some_and(|l| l.trim().is_empty());
             let rest = after.trim_start_matches('[').trim_start();
             line_start
                 && after.starts_with('[')

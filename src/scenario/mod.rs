@@ -3,7 +3,10 @@
 //! ([`error`]).
 pub mod convert;
 pub mod error;
+mod exact;
+pub mod input;
 pub mod overrides;
+pub mod probe;
 pub mod schema;
 
 pub use convert::{convert, Scenario};
@@ -14,6 +17,7 @@ use std::path::Path;
 
 /// Parses TOML text into a scenario; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let spec: ScenarioFile =
         toml::from_str(text).map_err(|e| ScenarioError::from_toml(&e, text, file))?;
     convert(spec, file).map_err(|e| e.located(text))
@@ -22,10 +26,11 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
 /// Reads and converts a scenario file.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        file: file.clone(),
-        source,
-    })?;
+    let text =
+        input::read_text(path, input::SCENARIO_LIMIT).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
     parse(&text, &file)
 }
 

@@ -14,6 +14,7 @@ pub struct ScenarioFile {
     /// One sentence on what the scenario is.
     pub description: Option<String>,
     /// Gravitational acceleration in the world frame \[m/s^2\] (default 0, 0, -9.81).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub gravity: Option<[f64; 3]>,
     /// The bodies.
     pub bodies: Vec<BodySpec>,
@@ -79,6 +80,7 @@ pub enum ShapeSpec {
     /// Solid box with edges (a1, a2, a3), spanning \[0, a2\] along e_2.
     Box {
         /// Edge lengths \[m\].
+        #[serde(deserialize_with = "super::exact::array")]
         size: [f64; 3],
     },
     /// Solid sphere centred at the origin.
@@ -89,10 +91,13 @@ pub enum ShapeSpec {
     /// Mass properties given directly (the body's `mass` is required).
     Given {
         /// Centre of mass in the geometry frame \[m\].
+        #[serde(deserialize_with = "super::exact::array")]
         centre_of_mass: [f64; 3],
         /// Inertia tensor about the centre of mass, geometry frame \[kg m^2\].
+        #[serde(deserialize_with = "super::exact::matrix3")]
         inertia: [[f64; 3]; 3],
         /// The distal end (next joint, default target point) \[m\]; default the centre of mass.
+        #[serde(default, deserialize_with = "super::exact::opt_array")]
         distal_end: Option<[f64; 3]>,
     },
 }
@@ -124,12 +129,16 @@ pub struct JointSpec {
     /// Child body's name.
     pub child: String,
     /// Axis (revolute) or first axis (universal), in the parent's geometry frame.
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub axis: Option<[f64; 3]>,
     /// Second axis of a universal joint, in the child's geometry frame.
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub second_axis: Option<[f64; 3]>,
     /// Joint point on the parent \[m\] (default: the parent's distal end; the origin for the base).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub parent_point: Option<[f64; 3]>,
     /// Joint point on the child \[m\] (default: the child's geometry origin).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub child_point: Option<[f64; 3]>,
     /// Names of the joint's angles (default: the joint's name, or name_1, name_2, ...).
     pub dof_names: Option<Vec<String>>,
@@ -190,13 +199,16 @@ pub struct TargetSpec {
     /// Body carrying the point.
     pub body: Option<String>,
     /// The point in the body's geometry frame \[m\] (default: its distal end).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub point: Option<[f64; 3]>,
     /// Where the point must be at t_N \[m\].
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub position: Option<[f64; 3]>,
     /// Or: the final joint angles \[deg\].
     pub configuration_deg: Option<Vec<f64>>,
     /// Or: the final orientation of `body`'s geometry frame, a rotation about this axis
     /// (world frame) ...
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub rotation_axis: Option<[f64; 3]>,
     /// ... by this angle \[deg\].
     pub rotation_deg: Option<f64>,
@@ -207,6 +219,7 @@ pub struct TargetSpec {
 #[serde(deny_unknown_fields)]
 pub struct ControlsSpec {
     /// Torque bounds \[N m\] for every joint without its own (default unbounded).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub torque_bounds: Option<[f64; 2]>,
 }
 
@@ -231,6 +244,7 @@ pub struct CriterionSpec {
     /// The body point of the Cartesian jerk criteria (default: the target's point).
     pub jerk_body: Option<String>,
     /// The point on `jerk_body` \[m\] (default: its distal end).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub jerk_point: Option<[f64; 3]>,
 }
 
@@ -264,13 +278,17 @@ pub struct PathConstraintSpec {
     /// Body carrying the point.
     pub body: String,
     /// The point in the body's geometry frame \[m\] (default: its distal end).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub point: Option<[f64; 3]>,
     /// Half-space: its normal (pointing into the allowed side).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub normal: Option<[f64; 3]>,
     /// Half-space: normal . x >= offset \[m\] (normal a unit vector after normalisation).
     pub offset: Option<f64>,
     /// Box: lower corner \[m\] (-inf allowed).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub lower: Option<[f64; 3]>,
     /// Box: upper corner \[m\] (+inf allowed).
+    #[serde(default, deserialize_with = "super::exact::opt_array")]
     pub upper: Option<[f64; 3]>,
 }
