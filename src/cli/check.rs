@@ -14,13 +14,19 @@ use std::path::PathBuf;
 pub struct CheckArgs {
     /// The scenario file (TOML).
     scenario: PathBuf,
-    #[command(flatten)]
-    overrides: Overrides,
+    /// Number of time intervals N (overrides time.intervals; changes the NLP's size).
+    #[arg(long, value_parser = super::intervals_arg)]
+    intervals: Option<usize>,
 }
 
 /// Runs `dmocc check`.
 pub fn run(a: CheckArgs) -> u8 {
-    let s = match load(&a.scenario, None, &a.overrides) {
+    let overrides = Overrides {
+        intervals: a.intervals,
+        starts: None,
+        quiet: true,
+    };
+    let s = match load(&a.scenario, None, &overrides) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -148,7 +154,10 @@ pub fn run(a: CheckArgs) -> u8 {
             exit::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {}: {e}", s.file);
+            eprintln!(
+                "error: {}",
+                super::output::problem_error(&s, &e.to_string())
+            );
             exit::INPUT
         }
     }

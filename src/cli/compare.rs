@@ -16,7 +16,7 @@ pub struct CompareArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// The criteria to compare (default the paper's four).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::criterion_arg)]
     criteria: Option<Vec<String>>,
     #[command(flatten)]
     overrides: Overrides,
@@ -60,8 +60,9 @@ pub fn run(a: CompareArgs) -> u8 {
         let sol = match result {
             Ok(sol) => sol,
             Err(e) => {
-                eprintln!("error: {name}: {e}");
-                worst = worst.max(exit::EVALUATION);
+                let (code, message) = super::output::solve_error(s, &e);
+                eprintln!("error: {name}: {message}");
+                worst = worst.max(code);
                 continue;
             }
         };

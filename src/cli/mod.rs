@@ -54,15 +54,20 @@ pub mod exit {
 const EXIT_CODES: &str = "\
 Exit status:
   0  Solve_Succeeded
-  1  bad input (scenario, solution or torque file): the message names file, field and fix
-  2  bad command line
+  1  bad input (scenario, solution or torque file; also a problem that cannot be posed,
+     e.g. a target component the point can never reach, or an [solver.options] entry
+     Ipopt refuses): the message names file, line, column, field and fix
+  2  bad command line (unknown option, --starts 0, --intervals 1, an unknown --criterion)
   3  Solved_To_Acceptable_Level
   4  Infeasible_Problem_Detected
   5  Maximum_Iterations_Exceeded / Maximum_CpuTime_Exceeded
   6  Restoration_Failed / Search_Direction_Becomes_Too_Small / Diverging_Iterates / Error_In_Step_Computation
   7  User_Requested_Stop (Ctrl-C: the iterate reached is written)
   8  Invalid_Number_Detected or an evaluation error in a callback
-  9  any other failure (other Ipopt statuses, a simulation that does not converge)
+  9  any other failure (other Ipopt statuses, a simulation that does not converge,
+     an output file that cannot be written)
+  130  a second Ctrl-C (or SIGTERM) while the first is being handled: quit at once,
+     without writing
 A failed solve still writes its last iterate with its status.";
 
 /// Structure-preserving optimal control of constrained multibody systems (DMOCC).
@@ -98,15 +103,44 @@ enum Command {
 /// Common overrides of a scenario.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Overrides {
-    /// Number of time intervals N (overrides time.intervals).
-    #[arg(long)]
+    /// Number of time intervals N (overrides time.intervals; 4 to 1000000).
+    #[arg(long, value_parser = intervals_arg)]
     intervals: Option<usize>,
-    /// Number of starts of the multi-start (overrides solver.starts).
-    #[arg(long)]
+    /// Number of starts of the multi-start (overrides solver.starts; 1 to 10000).
+    #[arg(long, value_parser = starts_arg)]
     starts: Option<usize>,
     /// Do not show progress.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// `--intervals N`: 4 <= N <= 1000000 (else a bad command line, exit 2).
+fn intervals_arg(s: &str) -> Result<usize, String> {
+    bounded_arg(s, 4, 1_000_000, "intervals")
+}
+
+/// `--starts K`: 1 <= K <= 10000.
+fn starts_arg(s: &str) -> Result<usize, String> {
+    bounded_arg(s, 1, 10_000, "starts")
+}
+
+fn bounded_arg(s: &str, lo: usize, hi: usize, what: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(format!("give {lo} to {hi} {what}, not `{s}`")),
+    }
+}
+
+/// `--criterion NAME`: one of the criteria dmocc knows.
+fn criterion_arg(s: &str) -> Result<String, String> {
+    if dmocc::ocp::criteria::CRITERION_NAMES.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "not a criterion; use one of {}",
+            dmocc::ocp::criteria::CRITERION_NAMES.join(", ")
+        ))
+    }
 }
 
 /// Runs the command line and returns the process's exit code.

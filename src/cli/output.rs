@@ -195,3 +195,65 @@ pub fn parameters(s: &Scenario) -> Vec<(String, String)> {
     rows.push(("Ipopt tol".to_string(), s.options.settings.tol.to_string()));
     rows
 }
+
+/// The exit code and message of a solve that could not start: a problem the scenario
+/// states but that cannot be solved (a target component or path constraint along a
+/// direction the point never moves, an Ipopt option) is bad input, located in the file.
+pub fn solve_error(s: &Scenario, e: &dmocc::ocp::solve::SolveError) -> (u8, String) {
+    use dmocc::ocp::solve::SolveError;
+    match e {
+        SolveError::Problem(p) => (super::exit::INPUT, problem_error(s, &p.to_string())),
+        SolveError::Ipopt(
+            i @ (dmocc::ipopt::Error::InvalidOption { .. }
+            | dmocc::ipopt::Error::InvalidSettings { .. }),
+        ) => (
+            super::exit::INPUT,
+            format!("{}: field `solver.options`: {i}", s.file),
+        ),
+        SolveError::Ipopt(i) => (super::exit::OTHER, format!("{}: {i}", s.file)),
+    }
+}
+
+/// A problem error (a [`dmocc::ocp::ProblemError`]'s text) with the scenario field it is
+/// about, its line and column, and a fix.
+pub fn problem_error(s: &Scenario, message: &str) -> String {
+    let field_fix: Option<(String, &str)> = if let Some(rest) =
+        message.strip_prefix("path constraint ")
+    {
+        rest.split(':').next().and_then(|i| i.trim().parse::<usize>().ok()).map(|i| {
+            (
+                format!("path_constraints[{i}]"),
+                "the point cannot move along this direction: move the bounds to include its value, or remove the constraint",
+            )
+        })
+    } else if message.starts_with("target component") {
+        Some((
+            if s.spec.targets.is_some() { "targets" } else { "target.position" }.to_string(),
+            "set this component to the value the point has in every configuration (e.g. x = 0 for the planar finger)",
+        ))
+    } else if message.starts_with("the redundant transcription") {
+        Some((
+            "solver.transcription".to_string(),
+            "use transcription = \"reduced\", or a criterion and joints the redundant one supports",
+        ))
+    } else {
+        None
+    };
+    match field_fix {
+        Some((field, fix)) => {
+            let e = dmocc::scenario::ScenarioError::invalid(
+                s.file.clone(),
+                field,
+                format!("{message} (fix: {fix})"),
+            );
+            match dmocc::scenario::input::read_text(
+                Path::new(&s.file),
+                dmocc::scenario::input::SCENARIO_LIMIT,
+            ) {
+                Ok(text) => e.located(&text).to_string(),
+                Err(_) => e.to_string(),
+            }
+        }
+        None => format!("{}: {message}", s.file),
+    }
+}

@@ -37,7 +37,7 @@ pub fn run(a: PlotArgs) -> u8 {
         }
         Err(e) => {
             eprintln!("error: {e}");
-            exit::INPUT
+            exit::OTHER
         }
     }
 }

@@ -12,7 +12,7 @@ pub struct SolveArgs {
     scenario: PathBuf,
     /// Solve this criterion instead of the scenario's (min_effort, min_torque_change,
     /// min_kinetic_energy, min_jerk, min_angular_jerk, min_jerk_interior).
-    #[arg(long)]
+    #[arg(long, value_parser = super::criterion_arg)]
     criterion: Option<String>,
     /// Output folder (default out/<scenario name>).
     #[arg(long)]
@@ -56,9 +56,9 @@ pub fn run(a: SolveArgs) -> u8 {
         let guess = start
             .clone()
             .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
-        if let Err(e) = write_guess(&dir, &s, guess) {
+        if let Err((code, e)) = write_guess(&dir, &s, guess) {
             eprintln!("error: {e}");
-            return exit::OTHER;
+            return code;
         }
     }
     install_interrupt_handler();
@@ -70,8 +70,9 @@ pub fn run(a: SolveArgs) -> u8 {
     let sol = match result {
         Ok(sol) => sol,
         Err(e) => {
-            eprintln!("error: {}: {e}", s.file);
-            return exit::EVALUATION;
+            let (code, message) = super::output::solve_error(&s, &e);
+            eprintln!("error: {message}");
+            return code;
         }
     };
     let dir = a
@@ -120,11 +121,16 @@ fn write_guess(
     dir: &std::path::Path,
     s: &dmocc::scenario::Scenario,
     guess: dmocc::ocp::Iterate,
-) -> Result<(), String> {
+) -> Result<(), (u8, String)> {
     use dmocc::ocp::solve::{OcpSolution, StartSummary};
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    let nlp =
-        dmocc::ocp::Transcription::new(s.problem.clone(), &guess).map_err(|e| e.to_string())?;
+    let nlp = dmocc::ocp::Transcription::new(s.problem.clone(), &guess)
+        .map_err(|e| (exit::INPUT, super::output::problem_error(s, &e.to_string())))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot create: {e}", dir.display()),
+        )
+    })?;
     let objective = s.problem.criterion.value(&nlp.context(), &guess);
     let pseudo = OcpSolution {
         criterion: s.problem.criterion.name(),
@@ -150,5 +156,5 @@ fn write_guess(
         dmocc::report::SolutionFile::new(&s.name, &s.problem, &pseudo, &s.dof_names, res);
     file.status = "initial_guess".into();
     file.write(&dir.join("guess.json"))
-        .map_err(|e| e.to_string())
+        .map_err(|e| (exit::OTHER, e.to_string()))
 }

@@ -40,7 +40,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// Solve this criterion instead of the scenario's.
-    #[arg(long, value_name = "NAME")]
+    #[arg(long, value_name = "NAME", value_parser = super::criterion_arg)]
     criterion: Option<String>,
     /// Do not show the progress bar.
     #[arg(long, short)]
