@@ -7,8 +7,9 @@ use std::sync::Once;
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static HANDLER: Once = Once::new();
 
-/// Installs the Ctrl-C handler (once): it asks the running solve to stop at its next
-/// iteration; the iterate reached is then written.
+/// Installs the Ctrl-C handler (once; also for SIGTERM and SIGHUP): it asks the running
+/// solve to stop at its next iteration; the iterate reached is then written. A second
+/// signal quits at once with 130.
 pub fn install_interrupt_handler() {
     HANDLER.call_once(|| {
         let _ = ctrlc::set_handler(|| {
@@ -18,6 +19,26 @@ pub fn install_interrupt_handler() {
             }
             eprintln!("\ninterrupted: stopping Ipopt at its next iteration (Ctrl-C again to quit)");
         });
+    });
+}
+
+/// Stops the running solve at its next iteration, as a first Ctrl-C does.
+pub fn request_stop() {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// For a sweep's worker: stdin is a pipe from the sweep, which never writes to it; its
+/// end (the sweep exited or was killed, even by SIGKILL) stops the solve at its next
+/// iteration, which writes its iterate; a solve still running 30 s later quits (130).
+pub fn watch_parent() {
+    std::thread::spawn(|| {
+        let mut sink = [0u8; 64];
+        let mut stdin = std::io::stdin();
+        while matches!(std::io::Read::read(&mut stdin, &mut sink), Ok(n) if n > 0) {}
+        eprintln!("the sweep that started this worker has ended: stopping");
+        request_stop();
+        std::thread::sleep(std::time::Duration::from_secs(30));
+        std::process::exit(130);
     });
 }
 

@@ -24,6 +24,10 @@ pub struct SolveArgs {
     /// DIR/guess.json, in the solution file format with status `initial_guess`.
     #[arg(long)]
     write_guess: bool,
+    /// (For `dmocc sweep`'s workers.) Stop when stdin reaches its end: the sweep that
+    /// started this process holds the other end of the pipe.
+    #[arg(long, hide = true)]
+    exit_with_parent: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -62,6 +66,9 @@ pub fn run(a: SolveArgs) -> u8 {
         }
     }
     install_interrupt_handler();
+    if a.exit_with_parent {
+        super::progress::watch_parent();
+    }
     let mut progress = Progress::new(&name, a.overrides.quiet);
     let result = solve(&s.problem, start.as_ref(), &s.options, &mut |k, r| {
         progress.update(k, r)

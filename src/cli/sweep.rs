@@ -22,14 +22,19 @@ use toml::Value;
 #[derive(clap::Args, Debug)]
 pub struct SweepArgs {
     /// The scenario file (TOML).
-    scenario: PathBuf,
+    #[arg(required_unless_present = "merge")]
+    scenario: Option<PathBuf>,
     /// A parameter and its values: PATH=A:B:K (K evenly spaced values from A to B
     /// inclusive) or PATH=V1,V2,... Repeat for a grid (the Cartesian product; the first
     /// --vary varies slowest). PATH is a scenario path such as target.position\[2\],
     /// time.duration, joints\[1\].bounds_deg\[1\], bodies\[0\].shape.radius, solver.starts;
     /// aliases: T, N, target.x, target.y, target.z.
-    #[arg(long, value_name = "PATH=VALUES", required = true)]
+    #[arg(long, value_name = "PATH=VALUES", required_unless_present = "merge")]
     vary: Vec<String>,
+    /// Rebuild DIR/summary.csv from DIR/sweep.json and the point folders (after the
+    /// shards of a cluster array job have run) and exit; nothing is solved.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "vary", "shard"])]
+    merge: Option<PathBuf>,
     /// Output folder (default out/<scenario name>/sweep).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -90,7 +95,12 @@ impl Row {
 
     fn from_file(f: &SolutionFile, code: Option<u8>) -> Row {
         Row {
-            status: f.status.clone(),
+            // An interrupted multi-start is not solved, whatever its best start reached.
+            status: if f.starts.interrupted {
+                "interrupted".to_string()
+            } else {
+                f.status.clone()
+            },
             code: code.or_else(|| status_by_name(&f.status).map(status_code)),
             objective: Some(f.objective),
             iterations: Some(f.iterations),
@@ -125,6 +135,24 @@ fn value_text(v: &Value) -> String {
     }
 }
 
+/// Most points of a sweep (of one axis, and of the whole grid): a sweep of more is a
+/// typing error or a job for several sweeps.
+pub const MAX_POINTS: usize = 100_000;
+
+/// The number of grid points, or the error when it exceeds [`MAX_POINTS`].
+fn grid_size(axes: &[Axis]) -> Result<usize, String> {
+    axes.iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|&n| n <= MAX_POINTS)
+        .ok_or_else(|| {
+            let sizes: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+            format!(
+                "--vary: the grid has {} points, at most {MAX_POINTS} (fix: fewer values, or several sweeps)",
+                sizes.join(" x ")
+            )
+        })
+}
+
 /// Parses `PATH=A:B:K` or `PATH=V1,V2,...`.
 fn parse_axis(arg: &str) -> Result<Axis, String> {
     let (name, spec) = arg.split_once('=').ok_or_else(|| {
@@ -140,12 +168,22 @@ fn parse_axis(arg: &str) -> Result<Axis, String> {
                 .map_err(|_| format!("--vary `{arg}`: `{s}` is not a number"))
         };
         let (a, b) = (num(parts[0])?, num(parts[1])?);
+        if !(a.is_finite() && b.is_finite()) {
+            return Err(format!(
+                "--vary `{arg}`: the range ends must be finite numbers, got {a} and {b}"
+            ));
+        }
         let k: usize = parts[2]
             .trim()
             .parse()
             .ok()
-            .filter(|&k| k >= 1)
-            .ok_or_else(|| format!("--vary `{arg}`: the count `{}` must be 1 or more", parts[2]))?;
+            .filter(|&k| (1..=MAX_POINTS).contains(&k))
+            .ok_or_else(|| {
+                format!(
+                    "--vary `{arg}`: the count `{}` must be 1 to {MAX_POINTS}",
+                    parts[2]
+                )
+            })?;
         let ints = [parts[0], parts[1]]
             .iter()
             .all(|s| s.trim().parse::<i64>().is_ok());
@@ -175,6 +213,18 @@ fn parse_axis(arg: &str) -> Result<Axis, String> {
     };
     if values.is_empty() {
         return Err(format!("--vary `{arg}`: no values"));
+    }
+    if values.len() > MAX_POINTS {
+        return Err(format!(
+            "--vary `{arg}`: {} values, at most {MAX_POINTS}",
+            values.len()
+        ));
+    }
+    if let Some(x) = values.iter().find_map(|v| match v {
+        Value::Float(x) if !x.is_finite() => Some(*x),
+        _ => None,
+    }) {
+        return Err(format!("--vary `{arg}`: {x} is not a finite number"));
     }
     let nums: Option<Vec<f64>> = values
         .iter()
@@ -293,7 +343,7 @@ fn already_solved(p: &Point) -> Option<SolutionFile> {
         return None;
     }
     let f = SolutionFile::read(&p.dir.join("solution.json")).ok()?;
-    (f.status == Status::Succeeded.name()).then_some(f)
+    (f.status == Status::Succeeded.name() && !f.starts.interrupted).then_some(f)
 }
 
 /// The row of a point from its folder, when its scenario.toml is the current one.
@@ -312,26 +362,68 @@ fn opt<T: ToString>(v: &Option<T>) -> String {
     v.as_ref().map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// Writes DIR/summary.csv atomically.
-fn write_summary(dir: &Path, axes: &[Axis], points: &[Point], rows: &[Row]) -> Result<(), String> {
+/// The grid as `DIR/sweep.json` records it, for `--merge`: the axes' names and every
+/// point's index, folder name and values.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct Grid {
+    axes: Vec<String>,
+    points: Vec<GridPoint>,
+}
+
+/// One point of a [`Grid`].
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct GridPoint {
+    index: usize,
+    dir: String,
+    values: Vec<String>,
+}
+
+fn grid_of(axes: &[Axis], points: &[Point]) -> Grid {
+    Grid {
+        axes: axes.iter().map(|a| a.name.clone()).collect(),
+        points: points
+            .iter()
+            .map(|p| GridPoint {
+                index: p.index,
+                dir: p
+                    .dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default(),
+                values: axes
+                    .iter()
+                    .zip(&p.at)
+                    .map(|(a, &j)| value_text(&a.values[j]))
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+pub(super) fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes the summary of `rows` (one per grid point) to `path` atomically.
+fn write_summary(path: &Path, grid: &Grid, rows: &[Row]) -> Result<(), String> {
     let mut out = String::from("index,label");
-    for a in axes {
-        let _ = write!(out, ",{}", a.name);
+    for a in &grid.axes {
+        let _ = write!(out, ",{}", csv_field(a));
     }
     out.push_str(",status,exit_code,objective,iterations,solve_seconds,warm_start");
     for c in CRITERION_NAMES {
         let _ = write!(out, ",{c}");
     }
     out.push('\n');
-    for (p, r) in points.iter().zip(rows) {
-        let name = p
-            .dir
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default();
-        let _ = write!(out, "{},{name}", p.index);
-        for (a, &j) in axes.iter().zip(&p.at) {
-            let _ = write!(out, ",{}", value_text(&a.values[j]));
+    for (p, r) in grid.points.iter().zip(rows) {
+        let _ = write!(out, "{},{}", p.index, csv_field(&p.dir));
+        for v in &p.values {
+            let _ = write!(out, ",{}", csv_field(v));
         }
         let _ = write!(
             out,
@@ -348,8 +440,59 @@ fn write_summary(dir: &Path, axes: &[Axis], points: &[Point], rows: &[Row]) -> R
         }
         out.push('\n');
     }
-    let path = dir.join("summary.csv");
-    write_atomically(&path, out.as_bytes()).map_err(|e| e.to_string())
+    write_atomically(path, out.as_bytes()).map_err(|e| e.to_string())
+}
+
+/// The summary file of a run: `summary.csv`, or for shard I of N (N > 1)
+/// `summary.shard-I-of-N.csv`, so that shards on a shared file system never rewrite
+/// one another's rows (`summary.csv` is then rebuilt by [`merge_summary`]).
+fn summary_path(out: &Path, shard: (usize, usize)) -> PathBuf {
+    if shard.1 > 1 {
+        out.join(format!("summary.shard-{}-of-{}.csv", shard.0, shard.1))
+    } else {
+        out.join("summary.csv")
+    }
+}
+
+/// Rebuilds `DIR/summary.csv` from `DIR/sweep.json` and the point folders (each point's
+/// solution.json and solve.log), under an exclusive lock on `DIR/.summary.lock` so that
+/// shards finishing at once write it one after the other; returns (points, solved).
+fn merge_summary(out: &Path) -> Result<(usize, usize), String> {
+    let grid_path = out.join("sweep.json");
+    let text = dmocc::scenario::input::read_text(&grid_path, dmocc::scenario::input::DATA_LIMIT)
+        .map_err(|e| {
+            format!(
+                "{}: cannot read: {e} (fix: give the folder of a sweep: its --out)",
+                grid_path.display()
+            )
+        })?;
+    let grid: Grid =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", grid_path.display()))?;
+    let lock_path = out.join(".summary.lock");
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .map_err(|e| format!("{}: {e}", lock_path.display()))?;
+    lock.lock()
+        .map_err(|e| format!("{}: {e}", lock_path.display()))?;
+    let rows: Vec<Row> = grid
+        .points
+        .iter()
+        .map(|p| {
+            let dir = out.join("points").join(&p.dir);
+            match SolutionFile::read(&dir.join("solution.json")) {
+                Ok(f) => Row {
+                    warm: warm_on_disk(&dir),
+                    ..Row::from_file(&f, None)
+                },
+                Err(_) => Row::pending(),
+            }
+        })
+        .collect();
+    write_summary(&out.join("summary.csv"), &grid, &rows)?;
+    Ok((rows.len(), rows.iter().filter(|r| r.succeeded()).count()))
 }
 
 /// The progress bar on stderr (only on a terminal and without --quiet).
@@ -386,39 +529,72 @@ impl Bar {
 struct Job {
     slot: usize,
     warm: String,
+    /// Its stdin is a pipe whose end tells it that the sweep is gone.
     child: Child,
     forwarded: bool,
 }
 
-/// Starts `dmocc solve` on a point.
-fn spawn(p: &Point, warm: Option<&Path>) -> Result<Child, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find dmocc itself: {e}"))?;
+/// Locks the point for this sweep: an exclusive lock (flock) on its solve.log, which the
+/// worker inherits as its stdout and stderr, so that the lock lasts while the worker
+/// runs even if the sweep dies. None: another process holds it (the point is being
+/// solved). Then clears the point's old results and writes its scenario.toml.
+fn lock_point(p: &Point, warm: Option<&Path>) -> Result<Option<std::fs::File>, String> {
+    std::fs::create_dir_all(&p.dir).map_err(|e| format!("{}: {e}", p.dir.display()))?;
     let log_path = p.dir.join("solve.log");
-    let mut log =
-        std::fs::File::create(&log_path).map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let mut log = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&log_path)
+        .map_err(|e| format!("{}: {e}", log_path.display()))?;
+    match log.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => return Ok(None),
+        Err(std::fs::TryLockError::Error(e)) => {
+            return Err(format!("{}: cannot lock: {e}", log_path.display()))
+        }
+    }
+    log.set_len(0)
+        .map_err(|e| format!("{}: {e}", log_path.display()))?;
+    let current = std::fs::read_to_string(p.dir.join("scenario.toml"));
+    if current.as_deref().ok() != Some(p.text.as_str()) {
+        write_atomically(&p.dir.join("scenario.toml"), p.text.as_bytes())
+            .map_err(|e| e.to_string())?;
+    }
+    for old in ["solution.json", "trajectory.csv"] {
+        let _ = std::fs::remove_file(p.dir.join(old));
+    }
     let _ = writeln!(
         log,
         "{WARM_PREFIX}{}",
         warm.map_or("none".to_string(), |w| w.display().to_string())
     );
+    Ok(Some(log))
+}
+
+/// Starts `dmocc solve` on a locked point (`log`: its locked solve.log).
+fn spawn(p: &Point, warm: Option<&Path>, log: std::fs::File) -> Result<Child, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find dmocc itself: {e}"))?;
     let log2 = log.try_clone().map_err(|e| e.to_string())?;
     let mut cmd = Command::new(exe);
     cmd.arg("solve")
         .arg(p.dir.join("scenario.toml"))
         .arg("--out")
         .arg(&p.dir)
-        .arg("--quiet");
+        .arg("--quiet")
+        .arg("--exit-with-parent");
     if let Some(w) = warm {
         cmd.arg("--warm-start").arg(w);
     }
     // Its own process group: a Ctrl-C on the terminal reaches the sweep only, which
     // forwards it once (a second one would make the worker quit without writing).
+    // When the sweep dies, the worker sees the end of its stdin pipe and stops.
     #[cfg(unix)]
     {
         use std::os::unix::process::CommandExt as _;
         cmd.process_group(0);
     }
-    cmd.stdin(Stdio::null())
+    cmd.stdin(Stdio::piped())
         .stdout(Stdio::from(log))
         .stderr(Stdio::from(log2))
         .spawn()
@@ -453,6 +629,15 @@ pub fn run(a: SweepArgs) -> u8 {
 }
 
 fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
+    if let Some(dir) = &a.merge {
+        let (total, solved) = merge_summary(dir).map_err(|m| (exit::INPUT, m))?;
+        say!(
+            "merged {total} points ({solved} solved) into {}",
+            dir.join("summary.csv").display()
+        );
+        return Ok(exit::SUCCESS);
+    }
+    let scenario = a.scenario.clone().unwrap_or_default();
     let input = |m: String| (exit::INPUT, m);
     let (shard_i, shard_n) = match &a.shard {
         Some(s) => parse_shard(s).map_err(|m| (exit::USAGE, m))?,
@@ -463,7 +648,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
     for v in &a.vary {
         if let Some((path, _)) = v.split_once('=') {
             overrides::parse_path(path.trim())
-                .map_err(|e| input(format!("{}: --vary {e}", a.scenario.display())))?;
+                .map_err(|e| input(format!("{}: --vary {e}", scenario.display())))?;
         }
     }
     let axes: Vec<Axis> = a
@@ -472,11 +657,10 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         .map(|v| parse_axis(v))
         .collect::<Result<_, _>>()
         .map_err(|m| (exit::USAGE, m))?;
-    let shown = a.scenario.display().to_string();
-    let text =
-        dmocc::scenario::input::read_text(&a.scenario, dmocc::scenario::input::SCENARIO_LIMIT)
-            .map_err(|e| input(format!("{shown}: cannot read: {e}")))?;
-    let base = base_text(&text, &a.scenario, a.criterion.as_deref()).map_err(input)?;
+    let shown = scenario.display().to_string();
+    let text = dmocc::scenario::input::read_text(&scenario, dmocc::scenario::input::SCENARIO_LIMIT)
+        .map_err(|e| input(format!("{shown}: cannot read: {e}")))?;
+    let base = base_text(&text, &scenario, a.criterion.as_deref()).map_err(input)?;
     let base_scenario = dmocc::scenario::parse(&base, &shown).map_err(|e| input(e.to_string()))?;
     let out = a
         .out
@@ -484,7 +668,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         .unwrap_or_else(|| super::default_out(&base_scenario.name).join("sweep"));
 
     // The grid, every point checked before anything is solved.
-    let total: usize = axes.iter().map(|x| x.values.len()).product();
+    let total = grid_size(&axes).map_err(|m| (exit::USAGE, m))?;
     let width = (total.saturating_sub(1)).to_string().len().max(3);
     let mut points = Vec::with_capacity(total);
     for index in 0..total {
@@ -559,7 +743,12 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         axes.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", "),
         queue.len()
     );
-    write_summary(&out, &axes, &points, &rows).map_err(|m| (exit::OTHER, m))?;
+    let grid = grid_of(&axes, &points);
+    let summary = summary_path(&out, (shard_i, shard_n));
+    let grid_text = serde_json::to_string(&grid).map_err(|e| (exit::OTHER, e.to_string()))?;
+    write_atomically(&out.join("sweep.json"), grid_text.as_bytes())
+        .map_err(|e| (exit::OTHER, e.to_string()))?;
+    write_summary(&summary, &grid, &rows).map_err(|m| (exit::OTHER, m))?;
 
     let jobs = if a.jobs == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -572,28 +761,32 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         start: Instant::now(),
     };
     let mut running: Vec<Job> = Vec::new();
-    let (mut done, mut failed) = (skipped, 0usize);
+    let (mut done, mut failed, mut busy) = (skipped, 0usize, 0usize);
     let to_do = mine.len();
     while !queue.is_empty() || !running.is_empty() {
         while running.len() < jobs && !interrupted() {
             let Some(i) = queue.pop_front() else { break };
             let p = &points[i];
-            let prepared = std::fs::create_dir_all(&p.dir)
-                .map_err(|e| e.to_string())
-                .and_then(|_| {
-                    let current = std::fs::read_to_string(p.dir.join("scenario.toml"));
-                    if current.as_deref().ok() != Some(p.text.as_str()) {
-                        write_atomically(&p.dir.join("scenario.toml"), p.text.as_bytes())
-                            .map_err(|e| e.to_string())?;
-                    }
-                    for old in ["solution.json", "trajectory.csv"] {
-                        let _ = std::fs::remove_file(p.dir.join(old));
-                    }
-                    Ok(())
-                });
             let warm = nearest(&axes, p, &solved).map(Path::to_path_buf);
-            match prepared.and_then(|_| spawn(p, warm.as_deref())) {
-                Ok(child) => {
+            let started = match lock_point(p, warm.as_deref()) {
+                Ok(Some(log)) => spawn(p, warm.as_deref(), log).map(Some),
+                Ok(None) => Ok(None),
+                Err(m) => Err(m),
+            };
+            match started {
+                Ok(None) => {
+                    bar.clear();
+                    say!(
+                        "  point {:>width$} {:<40} busy: another process is solving it; skipped",
+                        p.index,
+                        p.dir.file_name().unwrap_or_default().to_string_lossy()
+                    );
+                    rows[i].status = "busy".into();
+                    codes.push(exit::INTERRUPTED);
+                    busy += 1;
+                    done += 1;
+                }
+                Ok(Some(child)) => {
                     rows[i].status = "running".into();
                     running.push(Job {
                         slot: i,
@@ -687,7 +880,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             }
             codes.push(code);
             rows[job.slot] = row;
-            if let Err(m) = write_summary(&out, &axes, &points, &rows) {
+            if let Err(m) = write_summary(&summary, &grid, &rows) {
                 eprintln!("error: {m}");
             }
         }
@@ -699,21 +892,29 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             rows[i] = row_on_disk(p);
         }
     }
-    write_summary(&out, &axes, &points, &rows).map_err(|m| (exit::OTHER, m))?;
+    write_summary(&summary, &grid, &rows).map_err(|m| (exit::OTHER, m))?;
+    if shard_n > 1 {
+        merge_summary(&out).map_err(|m| (exit::OTHER, m))?;
+    }
     let mut code = codes.iter().copied().max().unwrap_or(exit::SUCCESS);
     let not_run = to_do - done;
     if not_run > 0 {
         code = code.max(exit::INTERRUPTED);
     }
     say!(
-        "sweep: {done}/{to_do} points done ({skipped} skipped, {failed} failed{}) in {:.1} s; wrote {}",
+        "sweep: {done}/{to_do} points done ({skipped} skipped, {failed} failed{}{}) in {:.1} s; wrote {}",
+        if busy > 0 {
+            format!(", {busy} busy in another process")
+        } else {
+            String::new()
+        },
         if not_run > 0 {
             format!(", {not_run} not started: interrupted")
         } else {
             String::new()
         },
         bar.start.elapsed().as_secs_f64(),
-        out.join("summary.csv").display()
+        summary.display()
     );
     Ok(code)
 }
