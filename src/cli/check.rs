@@ -102,17 +102,18 @@ pub fn run(a: CheckArgs) -> u8 {
                 let dist = (position - base).norm();
                 let r = reachability(p);
                 say!(
-                    "target {:?} m: {} within the joint bounds (inverse kinematics: distance {:.2e} m at u = {:?} deg); {:.6} m from the base joint `{base_joint}`, reach of the chain {:.6} m; components handed to Ipopt: {:?}",
+                    "target {:?} m: {} within the joint bounds (inverse kinematics: distance {:.2e} m at u = {:?} deg); {} m from the base joint `{base_joint}`, reach of the chain {} m; components handed to Ipopt: {:?}",
                     position.as_slice(),
                     if r.reachable { "reachable" } else { "NOT reachable" },
                     r.distance,
                     r.degrees(),
-                    dist,
-                    reach,
+                    dmocc::scenario::convert::distinct_digits(dist, reach).0,
+                    dmocc::scenario::convert::distinct_digits(dist, reach).1,
                     nlp.target_components()
                 );
                 if dist > reach * (1.0 + 1e-12) {
-                    eprintln!("error: {}: field `target.position`: lies {dist:.6} m from the base joint `{base_joint}`, farther than the chain can reach: at most {reach:.6} m (fix: move the target within reach)", s.file);
+                    let (d, r) = dmocc::scenario::convert::distinct_digits(dist, reach);
+                    eprintln!("error: {}: field `target.position`: lies {d} m from the base joint `{base_joint}`, farther than the chain can reach: at most {r} m (fix: move the target within reach)", s.file);
                     return exit::INPUT;
                 }
                 if !r.reachable {

@@ -104,11 +104,13 @@ pub fn write_trajectory_csv(
     let momenta = it.momenta(&dynamics);
     let point = s.problem.target.first_point();
     let mut out = String::from("t");
-    for j in &s.dof_names {
-        let _ = write!(out, ",{j}_rad");
+    let units = dof_units(system);
+    let field = super::sweep::csv_field;
+    for (j, (unit, _)) in s.dof_names.iter().zip(&units) {
+        let _ = write!(out, ",{}", field(&format!("{j}_{unit}")));
     }
-    for j in &s.dof_names {
-        let _ = write!(out, ",tau_{j}_Nm");
+    for (j, (_, unit)) in s.dof_names.iter().zip(&units) {
+        let _ = write!(out, ",{}", field(&format!("tau_{j}_{unit}")));
     }
     if point.is_some() {
         out.push_str(",tip_x_m,tip_y_m,tip_z_m");
@@ -141,6 +143,26 @@ pub fn write_trajectory_csv(
         let _ = writeln!(out, ",{kinetic},{v},{}", kinetic + v);
     }
     write_atomically(path, out.as_bytes())
+}
+
+/// The units of each degree of freedom and of its generalised force: (`m`, `N`) for the
+/// translations of a free joint, (`rad`, `Nm`) for angles.
+fn dof_units(system: &dmocc::mechanics::MultibodySystem) -> Vec<(&'static str, &'static str)> {
+    let mut units = Vec::with_capacity(system.dofs());
+    for joint in system.joints() {
+        let translations = match joint.kind {
+            dmocc::mechanics::JointKind::Free => 3,
+            _ => 0,
+        };
+        for i in 0..joint.kind.dofs() {
+            units.push(if i < translations {
+                ("m", "N")
+            } else {
+                ("rad", "Nm")
+            });
+        }
+    }
+    units
 }
 
 /// The scenario's parameters for reports: (name, value) rows.

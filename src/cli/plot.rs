@@ -26,7 +26,17 @@ pub fn run(a: PlotArgs) -> u8 {
             }
         }
     }
-    match dmocc::report::write_figures(&a.out, &files) {
+    // Two solutions of one criterion would write the same animation file: number them.
+    let names: Vec<String> = files.iter().map(|f| f.criterion.clone()).collect();
+    let mut drawn = files.clone();
+    for (k, f) in drawn.iter_mut().enumerate() {
+        let same = names.iter().filter(|n| **n == names[k]).count();
+        if same > 1 {
+            let nth = names[..k].iter().filter(|n| **n == names[k]).count() + 1;
+            f.criterion = format!("{}_{nth}", names[k]);
+        }
+    }
+    match dmocc::report::write_figures(&a.out, &drawn) {
         Ok(paths) => {
             say!("{}", dmocc::report::table2(&files));
             say!("{}", dmocc::report::cross_table(&files));

@@ -314,6 +314,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             }
         };
         let dofs = kind.dofs();
+        check_applicable(&ctx, j, js, dofs)?;
         let parent_point = match js.parent_point {
             Some(p) => Vector3::from(ctx.finite(f("parent_point"), p)?),
             None => parent.map(|p| ends[p]).unwrap_or_else(Vector3::zeros),
@@ -618,9 +619,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                     return Err(ctx.err(
                         "target.position",
                         format!(
-                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m (the sum of the distances from the base joint along the chain to the target point)",
-                            if dist < 1e6 { format!("{dist:.6}") } else { num(dist) },
-                            spec.bodies[k].name
+                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {} m (the sum of the distances from the base joint along the chain to the target point)",
+                            if dist < 1e6 { distinct_digits(dist, reach).0 } else { num(dist) },
+                            spec.bodies[k].name,
+                            distinct_digits(dist, reach).1
                         ),
                         fix,
                     ));
@@ -694,9 +696,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
                     return Err(ctx.err(
                         f("position"),
                         format!(
-                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {reach:.6} m",
-                            num(dist),
-                            spec.bodies[k].name
+                            "lies {} m from the base joint `{base_joint}`, farther than the chain to `{}` can reach: at most {} m",
+                            if dist < 1e6 { distinct_digits(dist, reach).0 } else { num(dist) },
+                            spec.bodies[k].name,
+                            distinct_digits(dist, reach).1
                         ),
                         format!("move the target within {reach:.6} m of {:?} m", base.as_slice()),
                     ));
@@ -841,6 +844,51 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
 }
 
 /// A number for a message: plain when moderate, in scientific notation when huge or tiny.
+/// Refuses the fields a joint's type does not use (an `axis` on a spherical joint, a
+/// `second_axis` on a revolute one, angle bounds on a fixed one), which would otherwise
+/// be silently ignored.
+fn check_applicable(ctx: &Ctx, j: usize, js: &JointSpec, dofs: usize) -> Result<(), ScenarioError> {
+    let axes = match js.kind.as_str() {
+        "revolute" => 1,
+        "universal" => 2,
+        _ => 0,
+    };
+    let given = [
+        ("axis", js.axis.is_some() && axes < 1),
+        ("second_axis", js.second_axis.is_some() && axes < 2),
+        ("dof_names", js.dof_names.is_some() && dofs == 0),
+        ("bounds_deg", js.bounds_deg.is_some() && dofs == 0),
+        ("torque_bounds", js.torque_bounds.is_some() && dofs == 0),
+        ("initial_deg", js.initial_deg.is_some() && dofs == 0),
+        ("stiffness", js.stiffness.is_some() && dofs == 0),
+        ("damping", js.damping.is_some() && dofs == 0),
+        ("rest_deg", js.rest_deg.is_some() && dofs == 0),
+    ];
+    match given.iter().find(|(_, bad)| *bad) {
+        Some((name, _)) => Err(ctx.err(
+            format!("joints[{j}].{name}"),
+            format!("a {} joint has no use for `{name}`", js.kind),
+            format!(
+                "remove `{name}`, or change the joint's type (axis: revolute and universal; second_axis: universal; angle fields: any type but fixed)"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `a` and `b` with 6 decimals, or with as many more as it takes to tell them apart
+/// (up to 17 significant digits): a target 1e-11 m beyond a reach of 0.0922 m reads
+/// `0.09220000001` against `0.09220000000`.
+pub fn distinct_digits(a: f64, b: f64) -> (String, String) {
+    for decimals in 6..=17 {
+        let (x, y) = (format!("{a:.decimals$}"), format!("{b:.decimals$}"));
+        if x != y || decimals == 17 {
+            return (x, y);
+        }
+    }
+    unreachable!("the loop returns at 17 decimals")
+}
+
 fn num(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
         format!("{x}")
