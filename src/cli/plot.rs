@@ -47,7 +47,15 @@ pub fn run(a: PlotArgs) -> u8 {
         }
         Err(e) => {
             eprintln!("error: {e}");
-            exit::OTHER
+            // A solution that cannot be drawn is bad input; a folder or file that cannot
+            // be written is another failure.
+            match e {
+                dmocc::report::ReportError::Figure(
+                    dmocc::report::FigureError::Field { .. }
+                    | dmocc::report::FigureError::Spiral { .. },
+                ) => exit::INPUT,
+                _ => exit::OTHER,
+            }
         }
     }
 }

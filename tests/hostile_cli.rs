@@ -1,0 +1,188 @@
+//! Hostile input, the command line: exit codes as `dmocc --help` documents them, options
+//! a command has no use for refused, `simulate` writing the trajectory up to a failure
+//! and refusing a solution of another time step, and torque files with clear messages.
+mod hostile_common;
+use hostile_common::*;
+
+/// The documented min_torque_change torques as CSV rows (its simulation converges),
+/// each field written by `field`.
+fn torque_rows(field: impl Fn(f64) -> String) -> String {
+    let f =
+        dmocc::report::SolutionFile::read(std::path::Path::new(&doc_solution("min_torque_change")))
+            .unwrap();
+    f.tau
+        .iter()
+        .map(|r| r.iter().map(|x| field(*x)).collect::<Vec<_>>().join(",") + "\n")
+        .collect()
+}
+
+fn doc_solution(criterion: &str) -> String {
+    format!(
+        "{}/docs/index_finger/{criterion}/solution.json",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn bad_command_lines_exit_2() {
+    let dir = fresh("usage");
+    let s = finger_path();
+    let s = s.to_str().unwrap();
+    let sol = doc_solution("min_effort");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["solve", s, "--starts", "0"],
+        vec!["solve", s, "--starts", "10001"],
+        vec!["solve", s, "--intervals", "1"],
+        vec!["solve", s, "--intervals", "-3"],
+        vec!["solve", s, "--criterion", "nope"],
+        vec!["compare", s, "--criteria", "min_effort,nope"],
+        vec!["check", s, "--starts", "3"],
+        vec!["check", s, "--quiet"],
+        vec!["simulate", s, "--torques", &sol, "--starts", "3"],
+        vec!["simulate", s, "--torques", &sol, "--intervals", "20"],
+        vec!["sweep", s, "--vary", "T=1:2"],
+        vec!["sweep", "--merge", "x", "--vary", "T=1"],
+    ];
+    for args in &cases {
+        let o = run_in(&dir, args);
+        assert_eq!(code(&o), Some(2), "{args:?}: {}", err(&o));
+    }
+    // The message names the option given.
+    let o = run_in(&dir, &["compare", s, "--criteria", "nope"]);
+    assert!(err(&o).contains("--criteria"), "{}", err(&o));
+    // --help documents every code used.
+    let help = String::from_utf8(run_in(&dir, &["--help"]).stdout).unwrap();
+    for c in ["0 ", "1 ", "2 ", "7 ", "8 ", "9 ", "130"] {
+        assert!(help.contains(&format!("  {c}")), "--help lacks {c}: {help}");
+    }
+}
+
+#[test]
+fn plot_that_cannot_write_exits_9() {
+    let dir = fresh("plot_write");
+    std::fs::write(dir.join("file"), "not a folder").unwrap();
+    let sol = doc_solution("min_effort");
+    let o = run_in(&dir, &["plot", &sol, "--out", "file/plots"]);
+    assert_eq!(code(&o), Some(9), "{}", err(&o));
+}
+
+#[test]
+fn simulate_writes_the_trajectory_up_to_a_failure() {
+    // The documented min_effort solution: Newton fails at step 12 (the open-loop finger
+    // is unstable, see README); the 12 steps before are written with the status.
+    let dir = fresh("simulate_failure");
+    let s = finger_path();
+    let sol = doc_solution("min_effort");
+    let o = run_in(
+        &dir,
+        &[
+            "simulate",
+            s.to_str().unwrap(),
+            "--torques",
+            &sol,
+            "--out",
+            "o",
+        ],
+    );
+    assert_eq!(code(&o), Some(9), "{}", err(&o));
+    let status = std::fs::read_to_string(dir.join("o/status.txt")).unwrap();
+    assert!(status.starts_with("failed"), "{status}");
+    let step: usize = status
+        .split("at step ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|k| k.parse().ok())
+        .expect("the failing step");
+    let csv = std::fs::read_to_string(dir.join("o/trajectory.csv")).unwrap();
+    // A header and the nodes t_0 .. t_step.
+    assert_eq!(csv.lines().count(), step + 2, "{csv}");
+    // The rows are finite and end at t_step (the first step from rest has a second
+    // root, see README, so the prefix need not follow the solution).
+    let f = dmocc::report::SolutionFile::read(std::path::Path::new(&sol)).unwrap();
+    for row in csv.lines().skip(1) {
+        let t: f64 = row.split(',').next().unwrap().parse().unwrap();
+        assert!(t <= step as f64 * f.dt + 1e-12, "{row}");
+        for v in row.split(',').filter(|v| !v.is_empty()) {
+            assert!(v.parse::<f64>().unwrap().is_finite(), "{row}");
+        }
+    }
+}
+
+#[test]
+fn simulate_refuses_a_solution_of_another_time_step() {
+    let dir = fresh("simulate_dt");
+    let text = finger(&[("duration = 1.0", "duration = 1.5")]);
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let sol = doc_solution("min_torque_change");
+    let o = run_in(
+        &dir,
+        &["simulate", "s.toml", "--torques", &sol, "--out", "o"],
+    );
+    assert_eq!(code(&o), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("field `dt`"), "{}", err(&o));
+    assert!(!dir.join("o").exists());
+}
+
+#[test]
+fn torque_files_get_precise_messages() {
+    let dir = fresh("torque_csv");
+    let s = finger_path();
+    let s = s.to_str().unwrap();
+    let cases = [
+        ("0,0,0\n0,NaN,0\n", "line 2, field 2", "not a finite torque"),
+        ("0,0,0\n0,0\n", "line 2", "2 values"),
+        ("0,0,0\n0,x,0\n", "line 2, field 2", "`x` is not a number"),
+        ("", "no torque rows", "fix:"),
+    ];
+    for (k, (text, at, what)) in cases.iter().enumerate() {
+        let file = format!("t{k}.csv");
+        std::fs::write(dir.join(&file), text).unwrap();
+        let o = run_in(&dir, &["simulate", s, "--torques", &file, "--out", "o"]);
+        let e = err(&o);
+        assert_eq!(code(&o), Some(1), "{text:?}: {e}");
+        assert!(e.contains(at) && e.contains(what), "{text:?}: {e}");
+    }
+    // A header, comments and quoted fields are fine: 10 steps of zero torque.
+    let ok = "# the min_torque_change torques\n\"tau_mcp\",\"tau_pip\",\"tau_dip\"\n".to_string()
+        + &torque_rows(|x| format!("\" {x}\" ")).replace('\n', " # a comment\n");
+    std::fs::write(dir.join("ok.csv"), ok).unwrap();
+    let o = run_in(&dir, &["simulate", s, "--torques", "ok.csv", "--out", "o"]);
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+    let csv = std::fs::read_to_string(dir.join("o/trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 52);
+}
+
+#[test]
+fn trajectory_header_is_valid_csv_with_units() {
+    // A degree of freedom named with a comma and a quote.
+    let dir = fresh("csv_header");
+    let text = finger(&[(
+        "bounds_deg = [-45.0, 45.0]",
+        "bounds_deg = [-45.0, 45.0]\ndof_names = [\"a,b \\\"c\\\"\"]",
+    )]);
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    std::fs::write(dir.join("t.csv"), torque_rows(|x| x.to_string())).unwrap();
+    let o = run_in(
+        &dir,
+        &["simulate", "s.toml", "--torques", "t.csv", "--out", "o"],
+    );
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+    let csv = std::fs::read_to_string(dir.join("o/trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,\"a,b \"\"c\"\"_rad\",pip_rad,dip_rad,\"tau_a,b \"\"c\"\"_Nm\""),
+        "{header}"
+    );
+    // RFC 4180: splitting outside quotes gives the width of the rows.
+    let mut width = 1;
+    let mut quoted = false;
+    for c in header.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => width += 1,
+            _ => {}
+        }
+    }
+    let row = csv.lines().nth(1).unwrap();
+    assert_eq!(width, row.split(',').count(), "{header}\n{row}");
+}
