@@ -102,6 +102,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             reached_best: 1,
             best: 0,
             objectives: vec![Some(1.0)],
+            interrupted: false,
         },
         history: (0..12)
             .map(|i| HistoryRow {
