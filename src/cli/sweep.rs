@@ -96,7 +96,10 @@ impl Row {
     fn from_file(f: &SolutionFile, code: Option<u8>) -> Row {
         Row {
             // An interrupted multi-start is not solved, whatever its best start reached.
-            status: if f.starts.interrupted {
+            status: if f.starts.interrupted
+                && (f.status == Status::Succeeded.name()
+                    || f.status == "Solved_To_Acceptable_Level")
+            {
                 "interrupted".to_string()
             } else {
                 f.status.clone()

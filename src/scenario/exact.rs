@@ -1,7 +1,7 @@
 //! Fixed-length arrays read exactly: serde's `[f64; N]` stops after N elements and the TOML
 //! deserialiser does not complain about the rest, so `axis = [1, 0, 0, 7]` would pass.
 //! These readers take the whole list and refuse any other length (the error carries the
-//! value's position: "invalid length 4, expected 3 numbers").
+//! value's position: "invalid length 4, expected an array of length 3").
 use serde::de::{Deserializer, Error as _};
 use serde::Deserialize;
 
@@ -10,7 +10,7 @@ struct Numbers(usize);
 
 impl serde::de::Expected for Numbers {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} numbers", self.0)
+        write!(f, "an array of length {} (numbers)", self.0)
     }
 }
 
@@ -19,7 +19,11 @@ struct Rows(usize);
 
 impl serde::de::Expected for Rows {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{0} rows of {0} numbers", self.0)
+        write!(
+            f,
+            "an array of length {0} of arrays of length {0} (numbers)",
+            self.0
+        )
     }
 }
 
