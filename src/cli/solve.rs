@@ -12,7 +12,7 @@ pub struct SolveArgs {
     scenario: PathBuf,
     /// Solve this criterion instead of the scenario's (min_effort, min_torque_change,
     /// min_kinetic_energy, min_jerk, min_angular_jerk, min_jerk_interior).
-    #[arg(long)]
+    #[arg(long, value_parser = super::criterion_arg)]
     criterion: Option<String>,
     /// Output folder (default out/<scenario name>).
     #[arg(long)]
@@ -29,6 +29,10 @@ pub struct SolveArgs {
     /// N = 1600); writes the finest solution with the sequence of grids.
     #[arg(long, value_name = "REL_TOL", num_args = 0..=1, default_missing_value = "1e-3")]
     refine: Option<f64>,
+    /// (For `dmocc sweep`'s workers.) Stop when stdin reaches its end: the sweep that
+    /// started this process holds the other end of the pipe.
+    #[arg(long, hide = true)]
+    exit_with_parent: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -56,17 +60,20 @@ pub fn run(a: SolveArgs) -> u8 {
     let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+        .unwrap_or_else(|| super::default_out(&s.name).join(super::paths::component(&name)));
     if a.write_guess {
         let guess = start
             .clone()
             .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
-        if let Err(e) = write_guess(&dir, &s, guess) {
+        if let Err((code, e)) = write_guess(&dir, &s, guess) {
             eprintln!("error: {e}");
-            return exit::OTHER;
+            return code;
         }
     }
     install_interrupt_handler();
+    if a.exit_with_parent {
+        super::progress::watch_parent();
+    }
     let mut progress = Progress::new(&name, a.overrides.quiet);
     let result = solve(&s.problem, start.as_ref(), &s.options, &mut |k, r| {
         progress.update(k, r)
@@ -75,8 +82,9 @@ pub fn run(a: SolveArgs) -> u8 {
     let sol = match result {
         Ok(sol) => sol,
         Err(e) => {
-            eprintln!("error: {}: {e}", s.file);
-            return exit::EVALUATION;
+            let (code, message) = super::output::solve_error(&s, &e);
+            eprintln!("error: {message}");
+            return code;
         }
     };
     let (s, sol, levels) = match a.refine {
@@ -125,7 +133,7 @@ pub fn run(a: SolveArgs) -> u8 {
     };
     let dir = a
         .out
-        .unwrap_or_else(|| super::default_out(&s.name).join(&name));
+        .unwrap_or_else(|| super::default_out(&s.name).join(super::paths::component(&name)));
     let file = match write_solution(&dir, &s, &sol) {
         Ok(mut f) => {
             if levels.is_some() {
@@ -185,11 +193,16 @@ fn write_guess(
     dir: &std::path::Path,
     s: &dmocc::scenario::Scenario,
     guess: dmocc::ocp::Iterate,
-) -> Result<(), String> {
+) -> Result<(), (u8, String)> {
     use dmocc::ocp::solve::{OcpSolution, StartSummary};
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    let nlp =
-        dmocc::ocp::Transcription::new(s.problem.clone(), &guess).map_err(|e| e.to_string())?;
+    let nlp = dmocc::ocp::Transcription::new(s.problem.clone(), &guess)
+        .map_err(|e| (exit::INPUT, super::output::problem_error(s, &e.to_string())))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot create: {e}", dir.display()),
+        )
+    })?;
     let objective = s.problem.criterion.value(&nlp.context(), &guess);
     let pseudo = OcpSolution {
         criterion: s.problem.criterion.name(),
@@ -222,5 +235,5 @@ fn write_guess(
         dmocc::report::SolutionFile::new(&s.name, &s.problem, &pseudo, &s.dof_names, res);
     file.status = "initial_guess".into();
     file.write(&dir.join("guess.json"))
-        .map_err(|e| e.to_string())
+        .map_err(|e| (exit::OTHER, e.to_string()))
 }
