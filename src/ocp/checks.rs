@@ -7,19 +7,25 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Residuals {
     /// max |DEL residual| over n = 1..N-1 and every joint \[N m s\].
+    #[serde(with = "super::numbers::one")]
     pub del_max: f64,
     /// max |pi_0 - given| \[N m s\] (0 when pi_0 is free).
+    #[serde(with = "super::numbers::one")]
     pub initial_momentum: f64,
     /// max |pi_N - given| \[N m s\] (0 when pi_N is free).
+    #[serde(with = "super::numbers::one")]
     pub final_momentum: f64,
     /// Distance of the target point from the target \[m\] (or max |u_N - given| \[rad\]).
+    #[serde(with = "super::numbers::one")]
     pub target: f64,
     /// Largest bound violation of angles \[rad\] and torques \[N m\] (0: bounds hold).
+    #[serde(with = "super::numbers::one")]
     pub bound_violation: f64,
     /// max |g(q_n)| over all nodes.
+    #[serde(with = "super::numbers::one")]
     pub holonomic: f64,
     /// Largest violation of the workspace (path) constraints \[m\] (0: they hold).
-    #[serde(default)]
+    #[serde(default, with = "super::numbers::one")]
     pub path: f64,
 }
 

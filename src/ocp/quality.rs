@@ -55,29 +55,40 @@ impl Default for Thresholds {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quality {
     /// Total energy E_n at every node \[J\].
+    #[serde(with = "super::numbers::list")]
     pub energy: Vec<f64>,
     /// Work of torques and dampers from t_0 to t_n \[J\].
+    #[serde(with = "super::numbers::list")]
     pub work: Vec<f64>,
     /// E_N - E_0 \[J\].
+    #[serde(with = "super::numbers::one")]
     pub energy_change: f64,
     /// The work over the whole motion \[J\].
+    #[serde(with = "super::numbers::one")]
     pub work_total: f64,
     /// |E_N - E_0 - W| \[J\].
+    #[serde(with = "super::numbers::one")]
     pub balance_abs: f64,
     /// balance_abs / max(|E_N - E_0|, |W|, max_n |E_n - E_0|) (0 when all three vanish).
+    #[serde(with = "super::numbers::one")]
     pub balance_rel: f64,
     /// |u_{n+1,i} - u_{n,i}| per interval and coordinate (rad, or m for translations).
+    #[serde(with = "super::numbers::rows")]
     pub joint_step: Vec<Vec<f64>>,
     /// The largest of each coordinate's steps.
+    #[serde(with = "super::numbers::list")]
     pub max_joint_step: Vec<f64>,
     /// Whether each coordinate is a rotation (its steps in rad) or a translation (m).
     pub rotational: Vec<bool>,
     /// Rotation angle of every body from node n to n + 1 \[deg\].
+    #[serde(with = "super::numbers::rows")]
     pub body_rotation_deg: Vec<Vec<f64>>,
     /// The largest rotation of each body in one step \[deg\].
+    #[serde(with = "super::numbers::list")]
     pub max_body_rotation_deg: Vec<f64>,
     /// Largest deviation of the windowed replay from the trajectory (over the windows whose
     /// simulation converged).
+    #[serde(with = "super::numbers::one")]
     pub replay_deviation: f64,
     /// Windows whose forward simulation found no root (another root of the midpoint rule,
     /// or none: a sign of steps too large).

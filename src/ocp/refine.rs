@@ -36,10 +36,13 @@ pub struct RefineLevel {
     /// Ipopt's status on this grid.
     pub status: String,
     /// The objective.
+    #[serde(with = "super::numbers::one")]
     pub objective: f64,
     /// The relative work-energy imbalance.
+    #[serde(with = "super::numbers::one")]
     pub balance_rel: f64,
     /// The largest one-step rotation of a body \[deg\].
+    #[serde(with = "super::numbers::one")]
     pub largest_step_deg: f64,
     /// Whether the quality section is clean.
     pub resolved: bool,

@@ -241,10 +241,12 @@ pub const RESCALE_RATIO: f64 = 10.0;
 pub struct ScaleCheck {
     /// The largest ratio (>= 1) between the scales of the start and of the solution: the
     /// reference torque and the objective's scale.
+    #[serde(with = "super::numbers::one")]
     pub scale_ratio: f64,
     /// How many times the problem was solved again with the solution's scales.
     pub resolves: usize,
     /// The relative change of the objective by the last re-solve (0: none).
+    #[serde(with = "super::numbers::one")]
     pub objective_change: f64,
 }
 
