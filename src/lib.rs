@@ -8,6 +8,7 @@
 //! - [`report`]: solution files, tables and figures.
 #![warn(missing_docs)]
 
+pub mod actuation;
 pub mod ipopt;
 pub mod mechanics;
 pub mod ocp;
