@@ -32,6 +32,8 @@ pub struct Scenario {
     pub point: Option<BodyPoint>,
     /// The parsed file (for overrides such as another criterion).
     pub spec: ScenarioFile,
+    /// The muscle-driven problem, when the file has `[[muscles]]` (its base is `problem`).
+    pub muscles: Option<crate::ocp::muscle_driven::MuscleDrivenProblem>,
 }
 
 struct Ctx<'a> {
@@ -716,7 +718,13 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         Some((k, p)) => Some(BodyPoint::new(&system, k, &p)),
         None => target.first_point().cloned(),
     };
-    let criterion = criterion_from_spec(&ctx, &spec.criterion, point.as_ref())?;
+    let mut criterion = criterion_from_spec(&ctx, &spec.criterion, point.as_ref())?;
+    if criterion.terms.is_empty() {
+        // Only muscle criteria: the torque problem keeps a zero-weight placeholder.
+        criterion
+            .terms
+            .push((0.0, std::sync::Arc::new(crate::ocp::criteria::MinEffort)));
+    }
     let mut path_constraints = Vec::new();
     for (i, c) in spec.path_constraints.iter().flatten().enumerate() {
         let f = |s: &str| format!("path_constraints[{i}].{s}");
@@ -823,7 +831,9 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             ));
         }
     }
+    let muscles = super::muscles::convert_muscles(file, &spec, &problem, &dof_names)?;
     Ok(Scenario {
+        muscles,
         name: spec.name.clone().unwrap_or_else(|| {
             std::path::Path::new(file)
                 .file_stem()
@@ -1050,6 +1060,9 @@ fn criterion_from_spec(
         })
     };
     match (&c.name, &c.terms) {
+        (Some(n), None) if super::muscles::is_muscle_criterion(n) => {
+            Ok(Criterion { terms: Vec::new() })
+        }
         (Some(n), None) => Ok(Criterion::single(term("criterion.name".into(), n)?)),
         (None, Some(terms)) if !terms.is_empty() => {
             let mut out = Vec::new();
@@ -1062,9 +1075,15 @@ fn criterion_from_spec(
                         "give a finite weight >= 0",
                     ));
                 }
+                if super::muscles::is_muscle_criterion(&t.name) {
+                    continue;
+                }
                 out.push((w, term(format!("criterion.terms[{i}].name"), &t.name)?));
             }
-            if out.iter().all(|(w, _)| *w == 0.0) {
+            let muscle_terms = terms
+                .iter()
+                .any(|t| super::muscles::is_muscle_criterion(&t.name));
+            if !muscle_terms && out.iter().all(|(w, _)| *w == 0.0) {
                 return Err(ctx.err(
                     "criterion.terms",
                     "every weight is zero, so there is nothing to minimise",

@@ -3,6 +3,7 @@
 //! ([`error`]).
 pub mod convert;
 pub mod error;
+pub mod muscles;
 pub mod overrides;
 pub mod schema;
 

@@ -39,6 +39,15 @@ pub struct ScenarioFile {
     /// Ipopt and multi-start settings.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// Muscle-tendon units (`[[muscles]]`): the joint torques become their net torques.
+    #[serde(default)]
+    pub muscles: Option<Vec<super::muscles::MuscleSpec>>,
+    /// Activation dynamics and bounds of the muscles.
+    #[serde(default)]
+    pub activation: Option<super::muscles::ActivationSpec>,
+    /// Reserve torques of a muscle-driven model.
+    #[serde(default)]
+    pub reserves: Option<super::muscles::ReservesSpec>,
 }
 
 /// A rigid body.
@@ -218,6 +227,12 @@ pub struct TermSpec {
     pub name: String,
     /// Weight (default 1).
     pub weight: Option<f64>,
+    /// Exponent p of a muscle criterion (default 2).
+    #[serde(default)]
+    pub exponent: Option<f64>,
+    /// Per-muscle weights of a muscle criterion (default all 1).
+    #[serde(default)]
+    pub muscle_weights: Option<Vec<f64>>,
 }
 
 /// The criterion: one name or weighted terms.
