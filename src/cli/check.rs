@@ -81,6 +81,17 @@ pub fn run(a: CheckArgs) -> u8 {
         p.dt(),
         p.criterion.name()
     );
+    if let Some(mp) = &s.muscles {
+        super::muscles::check(&s, mp);
+        let (it, st) = dmocc::ocp::muscle_driven::default_start(mp);
+        if let Ok(nlp) = dmocc::ocp::muscle_driven::MuscleDrivenNlp::new(mp.clone(), &it, &st) {
+            say!(
+                "muscle-driven NLP: {} variables, {} equality rows (the torque transcription's plus N d torque rows, N M activation rows, M rows a_0 = e_0)",
+                nlp.num_variables(),
+                nlp.num_constraints()
+            );
+        }
+    }
     let guess = default_guess(p);
     match Transcription::new(p.clone(), &guess) {
         Ok(nlp) => {

@@ -31,6 +31,14 @@ pub fn run(a: CompareArgs) -> u8 {
             return exit::INPUT;
         }
     };
+    if let Some(p) = &base.muscles {
+        let dir = a
+            .out
+            .clone()
+            .unwrap_or_else(|| super::default_out(&base.name));
+        let (files, worst) = super::muscles::compare(&base, p, &dir, a.overrides.quiet);
+        return finish_comparison(&base, &dir, &files, worst);
+    }
     let names: Vec<String> = a
         .criteria
         .clone()
@@ -98,15 +106,25 @@ pub fn run(a: CompareArgs) -> u8 {
             break;
         }
     }
+    finish_comparison(&base, &dir, &files, worst)
+}
+
+/// Prints Table 2 and the cross table and writes the figures and the report.
+fn finish_comparison(
+    base: &dmocc::scenario::Scenario,
+    dir: &std::path::Path,
+    files: &[SolutionFile],
+    mut worst: u8,
+) -> u8 {
     say!();
-    say!("{}", dmocc::report::table2(&files));
-    say!("{}", dmocc::report::cross_table(&files));
-    let parameters = super::output::parameters(&base);
+    say!("{}", dmocc::report::table2(files));
+    say!("{}", dmocc::report::cross_table(files));
+    let parameters = super::output::parameters(base);
     match dmocc::report::write_comparison(
-        &dir,
+        dir,
         &format!("{}: comparison of criteria", base.name),
         &parameters,
-        &files,
+        files,
     ) {
         Ok(paths) => say!(
             "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",

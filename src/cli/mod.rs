@@ -14,6 +14,7 @@ macro_rules! say {
 
 mod check;
 mod compare;
+mod muscles;
 mod output;
 mod plot;
 mod progress;

@@ -37,6 +37,9 @@ pub fn run(a: SolveArgs) -> u8 {
             return exit::INPUT;
         }
     };
+    if let Some(p) = &s.muscles {
+        return super::muscles::solve(&s, p, a.out.clone(), a.overrides.quiet);
+    }
     let start = match &a.warm_start {
         Some(p) => match warm_start(&s, p) {
             Ok(it) => Some(it),

@@ -1,4 +1,5 @@
 //! Reports: solution files, tables and figures.
+pub mod muscle_solution;
 pub mod solution_file;
 
 pub use solution_file::{SolutionFile, SolutionFileError};

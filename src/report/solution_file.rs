@@ -125,6 +125,31 @@ pub struct SolutionFile {
     /// `Invalid_Number_Detected` and the trajectory the last point evaluated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// Muscle names, in order (muscle-driven problems only; then `tau` is the muscles' net
+    /// joint torque plus reserves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscles: Option<Vec<String>>,
+    /// Activations at the nodes, N+1 rows of M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<Vec<Vec<f64>>>,
+    /// Excitations per interval, N rows of M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<Vec<Vec<f64>>>,
+    /// Muscle forces F_m at each interval's midpoint \[N\], N rows of M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscle_force: Option<Vec<Vec<f64>>>,
+    /// Reserve torques \[N m\], N rows of d (only when reserves are on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reserve: Option<Vec<Vec<f64>>>,
+    /// Normalised fibre lengths at the midpoints, N rows of M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub norm_fibre_length: Option<Vec<Vec<f64>>>,
+    /// Normalised fibre velocities at the midpoints, N rows of M.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub norm_fibre_velocity: Option<Vec<Vec<f64>>>,
+    /// Largest residuals of the muscle rows: torque, activation, initial_activation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub muscle_residuals: Option<BTreeMap<String, f64>>,
 }
 
 impl SolutionFile {
@@ -208,6 +233,14 @@ impl SolutionFile {
             },
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),
+            muscles: None,
+            a: None,
+            e: None,
+            muscle_force: None,
+            reserve: None,
+            norm_fibre_length: None,
+            norm_fibre_velocity: None,
+            muscle_residuals: None,
         }
     }
 

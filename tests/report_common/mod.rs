@@ -114,6 +114,14 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             })
             .collect(),
         error: None,
+        muscles: None,
+        a: None,
+        e: None,
+        muscle_force: None,
+        reserve: None,
+        norm_fibre_length: None,
+        norm_fibre_velocity: None,
+        muscle_residuals: None,
     }
 }
 

@@ -1,0 +1,264 @@
+//! The muscle-driven parts of `dmocc solve`, `check` and `compare`.
+use super::output::{with_criterion, write_trajectory_csv};
+use super::progress::{install_interrupt_handler, Progress};
+use super::{exit, status_code};
+use dmocc::ocp::checks::residuals_in;
+use dmocc::ocp::criteria::criterion_by_name;
+use dmocc::ocp::muscle_driven::{
+    solve_muscle_driven, MuscleDrivenProblem, MuscleQuantity, MuscleSolution, MuscleTerm,
+};
+use dmocc::ocp::Criterion;
+use dmocc::report::SolutionFile;
+use dmocc::scenario::Scenario;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The muscle criteria that `dmocc compare` solves on a muscle-driven scenario: (name,
+/// torque or kinematic term and its weight, excitation or activation term and its weight).
+pub const COMPARED: [(&str, Option<(&str, f64)>, MuscleQuantity, f64); 4] = [
+    ("min_excitation", None, MuscleQuantity::Excitation, 1.0),
+    ("min_activation", None, MuscleQuantity::Activation, 1.0),
+    (
+        "min_jerk+10min_excitation",
+        Some(("min_jerk", 1.0)),
+        MuscleQuantity::Excitation,
+        10.0,
+    ),
+    (
+        "min_kinetic_energy+1e-4min_excitation",
+        Some(("min_kinetic_energy", 1.0)),
+        MuscleQuantity::Excitation,
+        1e-4,
+    ),
+];
+
+/// `p` with the criterion torque_term + weight * muscle quantity.
+pub fn with_muscle_criterion(
+    p: &MuscleDrivenProblem,
+    torque: Option<(&str, f64)>,
+    quantity: MuscleQuantity,
+    weight: f64,
+) -> MuscleDrivenProblem {
+    let mut q = p.clone();
+    let point = q.base.target.first_point().cloned();
+    q.base.criterion = Criterion {
+        terms: match torque {
+            Some((name, w)) => vec![(w, criterion_by_name(name, point.as_ref()).expect("known"))],
+            None => vec![(0.0, Arc::new(dmocc::ocp::criteria::MinEffort))],
+        },
+    };
+    let mut t = MuscleTerm::new(quantity);
+    t.weight = weight;
+    q.muscle_terms = vec![t];
+    q
+}
+
+/// Solves and writes DIR/solution.json and trajectory.csv; returns the file written.
+pub fn solve_and_write(
+    s: &Scenario,
+    p: &MuscleDrivenProblem,
+    dir: &Path,
+    label: &str,
+    quiet: bool,
+) -> Result<(MuscleSolution, SolutionFile), String> {
+    let mut progress = Progress::new(label, quiet);
+    let result = solve_muscle_driven(p, None, &s.options.settings, &mut |r| progress.update(0, r));
+    progress.finish();
+    let sol = result.map_err(|e| format!("{}: {e}", s.file))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
+        .map_err(|e| e.to_string())?;
+    let file =
+        SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res).with_muscles(p, &sol);
+    file.write(&dir.join("solution.json"))
+        .map_err(|e| e.to_string())?;
+    write_trajectory_csv(&dir.join("trajectory.csv"), s, &sol.solution.trajectory)
+        .map_err(|e| e.to_string())?;
+    Ok((sol, file))
+}
+
+fn summary(label: &str, sol: &MuscleSolution) {
+    say!(
+        "{label:<38} {:<20} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s",
+        sol.solution.status.to_string(),
+        sol.solution.objective,
+        sol.solution.iterations,
+        sol.solution.solve_seconds
+    );
+    let ranges = fibre_ranges(sol);
+    say!(
+        "  fibre length l~ in [{:.3}, {:.3}] (of [0.2, 1.8]), velocity v~ in [{:.3}, {:.3}] (of [-1, 1]); residuals {}",
+        ranges.0,
+        ranges.1,
+        ranges.2,
+        ranges.3,
+        sol.residuals
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.1e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+}
+
+/// (min l~, max l~, min v~, max v~) along the solution.
+pub fn fibre_ranges(sol: &MuscleSolution) -> (f64, f64, f64, f64) {
+    let mut r = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in sol.midpoints.iter().flatten() {
+        r.0 = r.0.min(s.fibre.length);
+        r.1 = r.1.max(s.fibre.length);
+        r.2 = r.2.min(s.fibre.velocity);
+        r.3 = r.3.max(s.fibre.velocity);
+    }
+    r
+}
+
+/// `dmocc solve` on a muscle-driven scenario.
+pub fn solve(s: &Scenario, p: &MuscleDrivenProblem, out: Option<PathBuf>, quiet: bool) -> u8 {
+    let name = p.criterion_name();
+    let dir = out.unwrap_or_else(|| super::default_out(&s.name).join(&name));
+    install_interrupt_handler();
+    match solve_and_write(s, p, &dir, &name, quiet) {
+        Ok((sol, _)) => {
+            summary(&name, &sol);
+            say!("  wrote {}/solution.json and trajectory.csv", dir.display());
+            status_code(sol.solution.status)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            exit::EVALUATION
+        }
+    }
+}
+
+/// `dmocc check`'s lines on the muscles: fibre length at u_0 and the net passive torque
+/// there.
+pub fn check(s: &Scenario, p: &MuscleDrivenProblem) {
+    let u0 = &p.base.initial.u;
+    let zero = vec![0.0; u0.len()];
+    say!(
+        "muscles ({}; activation tau_a = {} s, tau_d = {} s, b = {}; excitations in [{}, {}], activations in [{}, {}]; criterion {}):",
+        p.muscles.len(),
+        p.muscles.activation.activation_time,
+        p.muscles.activation.deactivation_time,
+        p.muscles.activation.smoothness,
+        p.excitation_bounds.0,
+        p.excitation_bounds.1,
+        p.activation_bounds.0,
+        p.activation_bounds.1,
+        p.criterion_name()
+    );
+    for m in &p.muscles.muscles {
+        let (passive, fibre) = m.state(u0, &zero, 0.0);
+        let arms: Vec<String> = m
+            .path
+            .moment_arms(u0)
+            .iter()
+            .zip(&s.dof_names)
+            .map(|(r, n)| format!("{n} {r:+.4}"))
+            .collect();
+        say!(
+            "  {:<6} F_max {:>7.1} N  l_opt {:.4} m  alpha0 {:.4} rad  moment arms at u_0 [m]: {}  l~(u_0) = {:.4}  passive force {:.4} N",
+            m.name,
+            m.max_isometric_force,
+            m.optimal_fibre_length,
+            m.pennation_at_optimal,
+            arms.join(", "),
+            fibre.length,
+            passive
+        );
+    }
+    let passive = p.muscles.net_force(u0, &zero, &vec![0.0; p.muscles.len()]);
+    let static_torque = {
+        let dynamics = dmocc::mechanics::ReducedDynamics::new(&p.base.system);
+        let node = dmocc::mechanics::NodalKinematics::new(&p.base.system, u0);
+        node.jacobian.tr_mul(&dynamics.potential_gradient)
+    };
+    say!(
+        "  net passive muscle torque at u_0: ({}) N m; gravity torque there dV/du = ({}) N m",
+        passive
+            .iter()
+            .map(|v| format!("{v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        static_torque
+            .iter()
+            .map(|v| format!("{v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    if let Some(r) = &p.reserves {
+        say!(
+            "  reserves: |rho| <= {} N m, penalty weight {}",
+            r.bound,
+            r.weight
+        );
+    }
+}
+
+/// `dmocc compare` on a muscle-driven scenario: the torque-driven criteria on the skeleton
+/// (with the scenario's torque bounds) and the muscle criteria of [`COMPARED`].
+pub fn compare(
+    s: &Scenario,
+    p: &MuscleDrivenProblem,
+    dir: &Path,
+    quiet: bool,
+) -> (Vec<SolutionFile>, u8) {
+    install_interrupt_handler();
+    let mut files = Vec::new();
+    let mut worst = exit::SUCCESS;
+    for name in dmocc::ocp::PAPER_CRITERIA {
+        let mut t = s.clone();
+        match with_criterion(s, name) {
+            Ok(c) => t.problem.criterion = c,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return (files, exit::INPUT);
+            }
+        }
+        let mut progress = Progress::new(name, quiet);
+        let result = dmocc::ocp::solve::solve(&t.problem, None, &t.options, &mut |k, r| {
+            progress.update(k, r)
+        });
+        progress.finish();
+        match result.map_err(|e| e.to_string()).and_then(|sol| {
+            super::output::write_solution(&dir.join(name), &t, &sol).map(|f| (sol, f))
+        }) {
+            Ok((sol, f)) => {
+                say!(
+                    "{name:<38} {:<20} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  (torque-driven)",
+                    sol.status.to_string(),
+                    sol.objective,
+                    sol.iterations,
+                    sol.solve_seconds
+                );
+                worst = worst.max(status_code(sol.status));
+                files.push(f);
+            }
+            Err(e) => {
+                eprintln!("error: {name}: {e}");
+                worst = worst.max(exit::EVALUATION);
+            }
+        }
+    }
+    for (name, torque, quantity, weight) in COMPARED {
+        let q = with_muscle_criterion(p, torque, quantity, weight);
+        match solve_and_write(s, &q, &dir.join(name), name, quiet) {
+            Ok((sol, mut f)) => {
+                summary(name, &sol);
+                worst = worst.max(status_code(sol.solution.status));
+                f.criterion = name.to_string();
+                files.push(f);
+            }
+            Err(e) => {
+                eprintln!("error: {name}: {e}");
+                worst = worst.max(exit::EVALUATION);
+            }
+        }
+    }
+    (files, worst)
+}
