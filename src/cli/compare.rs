@@ -37,7 +37,8 @@ pub fn run(a: CompareArgs) -> u8 {
             .clone()
             .unwrap_or_else(|| super::default_out(&base.name));
         let (files, worst) = super::muscles::compare(&base, p, &dir, a.overrides.quiet);
-        return finish_comparison(&base, &dir, &files, worst);
+        let worst = finish_comparison(&base, &dir, &files, worst);
+        return worst.max(super::muscles::write_figures(&dir, &files));
     }
     let names: Vec<String> = a
         .criteria

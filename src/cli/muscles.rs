@@ -262,3 +262,36 @@ pub fn compare(
     }
     (files, worst)
 }
+
+/// Writes the muscle figures (SVG) into `dir` and appends them to `dir/report.html`.
+pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
+    let figures = match dmocc::report::figures::muscles::muscle_figures(files) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return exit::OTHER;
+        }
+    };
+    let mut section = String::from("<h2>Muscles</h2>\n");
+    for (stem, svg) in &figures {
+        let path = dir.join(format!("{stem}.svg"));
+        if let Err(e) = std::fs::write(&path, svg) {
+            eprintln!("error: {}: cannot write: {e}", path.display());
+            return exit::OTHER;
+        }
+        section.push_str(&format!("<figure>{svg}</figure>\n"));
+    }
+    let report = dir.join("report.html");
+    match std::fs::read_to_string(&report) {
+        Ok(html) if html.contains("</body>") => {
+            let html = html.replacen("</body>", &format!("{section}</body>"), 1);
+            if let Err(e) = std::fs::write(&report, html) {
+                eprintln!("error: {}: cannot write: {e}", report.display());
+                return exit::OTHER;
+            }
+        }
+        _ => eprintln!("warning: {}: no report to add the muscle figures to", report.display()),
+    }
+    say!("wrote {} muscle figures into {} and its report.html", figures.len(), dir.display());
+    exit::SUCCESS
+}

@@ -9,6 +9,7 @@
 //! enable.
 pub mod convergence;
 pub mod energy_jerk;
+pub mod muscles;
 pub mod snapshots;
 pub mod tip_paths;
 pub mod torques;
