@@ -41,12 +41,22 @@ fn main() {
         let mut best: Option<dmocc::ocp::muscle_driven::MuscleSolution> = None;
         for _ in 0..repeat {
             let s = solve_muscle_driven(&p, None, &settings, &mut |_| true).expect("solves");
-            if best.as_ref().is_none_or(|b| s.solution.solve_seconds < b.solution.solve_seconds) {
+            if best
+                .as_ref()
+                .is_none_or(|b| s.solution.solve_seconds < b.solution.solve_seconds)
+            {
                 best = Some(s);
             }
         }
         let s = best.expect("at least one run").solution;
-        row(label, &s.status.to_string(), s.iterations, s.solve_seconds, s.callback_times.total().as_secs_f64(), s.objective);
+        row(
+            label,
+            &s.status.to_string(),
+            s.iterations,
+            s.solve_seconds,
+            s.callback_times.total().as_secs_f64(),
+            s.objective,
+        );
     }
     for name in PAPER_CRITERIA {
         let p = index_finger_problem(name, n).expect("known");
@@ -54,11 +64,21 @@ fn main() {
         let mut best: Option<dmocc::ocp::solve::OcpSolution> = None;
         for _ in 0..repeat {
             let s = solve_from(&p, &guess, &settings, &mut |_| true).expect("solves");
-            if best.as_ref().is_none_or(|b| s.solve_seconds < b.solve_seconds) {
+            if best
+                .as_ref()
+                .is_none_or(|b| s.solve_seconds < b.solve_seconds)
+            {
                 best = Some(s);
             }
         }
         let s = best.expect("at least one run");
-        row(&format!("torque-driven {name}"), &s.status.to_string(), s.iterations, s.solve_seconds, s.callback_times.total().as_secs_f64(), s.objective);
+        row(
+            &format!("torque-driven {name}"),
+            &s.status.to_string(),
+            s.iterations,
+            s.solve_seconds,
+            s.callback_times.total().as_secs_f64(),
+            s.objective,
+        );
     }
 }

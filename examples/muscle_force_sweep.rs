@@ -39,7 +39,10 @@ fn main() {
                 .position(|u| u[j].to_degrees() > 35.0)
                 .map_or("-".to_string(), |k| k.to_string())
         };
-        let mcp = it.u.iter().map(|u| u[0].to_degrees()).fold(f64::MIN, f64::max);
+        let mcp =
+            it.u.iter()
+                .map(|u| u[0].to_degrees())
+                .fold(f64::MIN, f64::max);
         let (mut peak, mut who) = (0.0, 0);
         for en in &sol.state.e {
             for (m, e) in en.iter().enumerate() {

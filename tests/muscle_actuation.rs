@@ -160,7 +160,8 @@ fn activation_rates_of_the_page() {
 fn curve_derivatives_against_central_differences() {
     let h = 1e-5;
     type Curve = fn(num_dual::Dual2_64) -> num_dual::Dual2_64;
-    let curves: [(Curve, fn(f64) -> f64, &[f64]); 3] = [
+    type Plain = fn(f64) -> f64;
+    let curves: [(Curve, Plain, &[f64]); 3] = [
         (
             active_force_length,
             active_force_length,
@@ -325,12 +326,12 @@ fn activation_midpoint_derivatives_against_central_differences() {
             "{c}: {} vs {fd}",
             g[c]
         );
-        for r in 0..3 {
+        for (r, row) in hs.iter().enumerate() {
             let fd = (f(p).1[r] - f(m).1[r]) / (2.0 * h);
             assert!(
-                (hs[r][c] - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                (row[c] - fd).abs() < 1e-5 * (1.0 + fd.abs()),
                 "{r},{c}: {} vs {fd}",
-                hs[r][c]
+                row[c]
             );
         }
     }

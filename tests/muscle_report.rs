@@ -9,9 +9,15 @@ fn with_muscles(mut s: SolutionFile, k: usize) -> SolutionFile {
     let n = s.tau.len();
     let m = 6;
     let grid = |rows: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
-        (0..rows).map(|r| (0..m).map(|j| f(r, j)).collect()).collect()
+        (0..rows)
+            .map(|r| (0..m).map(|j| f(r, j)).collect())
+            .collect()
     };
-    s.muscles = Some(["FDP", "FDS", "EDC", "EIP", "LUM", "UI"].map(String::from).to_vec());
+    s.muscles = Some(
+        ["FDP", "FDS", "EDC", "EIP", "LUM", "UI"]
+            .map(String::from)
+            .to_vec(),
+    );
     s.a = Some(grid(n + 1, &|r, j| 0.01 + 0.01 * ((r + j + k) % 7) as f64));
     s.e = Some(grid(n, &|r, j| 0.01 + 0.02 * ((r * j + k) % 5) as f64));
     s.muscle_force = Some(grid(n, &|r, j| 1.0 + (r + j) as f64 * 0.1));
@@ -29,7 +35,10 @@ fn muscle_fields_read_back_and_figures_have_a_panel_per_muscle() {
     let back: SolutionFile = serde_json::from_str(&text).unwrap();
     assert_eq!(back, a);
     let plain = serde_json::to_string(&torque).unwrap();
-    assert!(!plain.contains("norm_fibre_length"), "no muscle fields on torque solutions");
+    assert!(
+        !plain.contains("norm_fibre_length"),
+        "no muscle fields on torque solutions"
+    );
     let figures = muscle_figures(&[torque.clone(), a, b]).unwrap();
     assert_eq!(figures.len(), MuscleSeries::ALL.len());
     for (stem, svg) in &figures {
@@ -39,7 +48,10 @@ fn muscle_fields_read_back_and_figures_have_a_panel_per_muscle() {
             let lines = count_tags_with(svg, "polyline", &format!("class=\"series {c}\""));
             assert_eq!(lines, 6, "{stem}/{c}: one line per muscle panel");
         }
-        assert_eq!(count_tags_with(svg, "polyline", "class=\"series min_effort\""), 0);
+        assert_eq!(
+            count_tags_with(svg, "polyline", "class=\"series min_effort\""),
+            0
+        );
     }
     assert!(muscle_figures(&[torque]).unwrap().is_empty());
 }

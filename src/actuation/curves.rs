@@ -78,10 +78,10 @@ mod tests {
 
     #[test]
     fn curve_anchors() {
-        assert!((active_force_length(1.0) - 1.0).abs() < 1e-6);
-        assert!((passive_force_length(1.0) - 0.018_228_8).abs() < 1e-7);
-        assert!(passive_force_length(PASSIVE_MIN_LENGTH).abs() < 1e-15);
-        assert!((force_velocity(0.0) - 1.0).abs() < 1e-12);
-        assert!(force_velocity(-1.0).abs() < 1e-12);
+        assert!((active_force_length::<f64>(1.0) - 1.0).abs() < 1e-6);
+        assert!((passive_force_length::<f64>(1.0) - 0.018_228_8).abs() < 1e-7);
+        assert!(passive_force_length::<f64>(PASSIVE_MIN_LENGTH).abs() < 1e-15);
+        assert!((force_velocity::<f64>(0.0) - 1.0).abs() < 1e-12);
+        assert!(force_velocity::<f64>(-1.0).abs() < 1e-12);
     }
 }

@@ -181,6 +181,9 @@ impl MuscleSet {
     }
 
     /// The Hessian of lambda . Q_m in z ((2k + 2) x (2k + 2), symmetric).
+    // The interval's state (u_n, u_{n+1}, a_n, a_{n+1}, dt) is passed as it is everywhere
+    // in this file, plus the multipliers.
+    #[allow(clippy::too_many_arguments)]
     pub fn interval_hessian(
         &self,
         m: usize,

@@ -13,9 +13,17 @@ use dmocc::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+/// (name, torque or kinematic term and its weight, muscle quantity, its weight).
+pub type ComparedCriterion = (
+    &'static str,
+    Option<(&'static str, f64)>,
+    MuscleQuantity,
+    f64,
+);
+
 /// The muscle criteria that `dmocc compare` solves on a muscle-driven scenario: (name,
 /// torque or kinematic term and its weight, excitation or activation term and its weight).
-pub const COMPARED: [(&str, Option<(&str, f64)>, MuscleQuantity, f64); 4] = [
+pub const COMPARED: [ComparedCriterion; 4] = [
     ("min_excitation", None, MuscleQuantity::Excitation, 1.0),
     ("min_activation", None, MuscleQuantity::Activation, 1.0),
     (
@@ -279,6 +287,16 @@ pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
             eprintln!("error: {}: cannot write: {e}", path.display());
             return exit::OTHER;
         }
+        match dmocc::report::png::svg_to_png(svg) {
+            Ok(png) => {
+                let path = dir.join(format!("{stem}.png"));
+                if let Err(e) = std::fs::write(&path, png) {
+                    eprintln!("error: {}: cannot write: {e}", path.display());
+                    return exit::OTHER;
+                }
+            }
+            Err(e) => eprintln!("warning: {stem}: no PNG: {e}"),
+        }
         section.push_str(&format!("<figure>{svg}</figure>\n"));
     }
     let report = dir.join("report.html");
@@ -290,8 +308,15 @@ pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
                 return exit::OTHER;
             }
         }
-        _ => eprintln!("warning: {}: no report to add the muscle figures to", report.display()),
+        _ => eprintln!(
+            "warning: {}: no report to add the muscle figures to",
+            report.display()
+        ),
     }
-    say!("wrote {} muscle figures into {} and its report.html", figures.len(), dir.display());
+    say!(
+        "wrote {} muscle figures into {} and its report.html",
+        figures.len(),
+        dir.display()
+    );
     exit::SUCCESS
 }

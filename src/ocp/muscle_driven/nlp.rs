@@ -98,8 +98,8 @@ impl MuscleDrivenNlp {
         let lambda = vec![1.0; t.layout.rows()];
         t.emit_hessian(&x0, 1.0, &lambda, &mut |i, j, _| {
             let key = (i.max(j), i.min(j));
-            if !index.contains_key(&key) {
-                index.insert(key, entries.len());
+            if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
+                v.insert(entries.len());
                 entries.push(key);
             }
         });
@@ -199,6 +199,8 @@ impl MuscleDrivenNlp {
     }
 
     /// Emits (row, column, value) of the appended rows' Jacobian entries in a fixed order.
+    // Muscles index several per-muscle arrays at once.
+    #[allow(clippy::needless_range_loop)]
     fn emit_jacobian(&self, x: &[f64], emit: &mut dyn FnMut(usize, usize, f64)) {
         let l = &self.layout;
         let d = l.dofs;

@@ -131,7 +131,7 @@ impl MuscleDrivenProblem {
             }
         }
         for t in &self.muscle_terms {
-            if !(t.exponent >= 1.0 && t.exponent.is_finite()) || !t.weight.is_finite() {
+            if !(t.exponent >= 1.0 && t.exponent.is_finite() && t.weight.is_finite()) {
                 return Err(ProblemError::Invalid(format!(
                     "{}: exponent {} must be at least 1 and the weight finite",
                     t.name(),

@@ -97,6 +97,10 @@ pub fn criterion_colour(criterion: &str) -> RGBColor {
         "min_jerk" => RGBColor(0xD6, 0x27, 0x28),
         "min_angular_jerk" => RGBColor(0x94, 0x67, 0xBD),
         "min_jerk_interior" => RGBColor(0x8C, 0x56, 0x4B),
+        "min_excitation" => RGBColor(0x17, 0xBE, 0xCF),
+        "min_activation" => RGBColor(0xBC, 0xBD, 0x22),
+        "min_jerk+10min_excitation" => RGBColor(0xE3, 0x77, 0xC2),
+        "min_kinetic_energy+1e-4min_excitation" => RGBColor(0x39, 0x3B, 0x79),
         _ => RGBColor(0x7F, 0x7F, 0x7F),
     }
 }

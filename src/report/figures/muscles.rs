@@ -45,8 +45,12 @@ impl MuscleSeries {
             MuscleSeries::Excitation => "Excitations e (piecewise constant)",
             MuscleSeries::Activation => "Activations a at the nodes",
             MuscleSeries::Force => "Muscle forces F at the interval midpoints",
-            MuscleSeries::FibreLength => "Normalised fibre lengths l~ at the midpoints (valid range [0.2, 1.8])",
-            MuscleSeries::FibreVelocity => "Normalised fibre velocities v~ at the midpoints (valid range [-1, 1])",
+            MuscleSeries::FibreLength => {
+                "Normalised fibre lengths l~ at the midpoints (valid range [0.2, 1.8])"
+            }
+            MuscleSeries::FibreVelocity => {
+                "Normalised fibre velocities v~ at the midpoints (valid range [-1, 1])"
+            }
         }
     }
 
@@ -69,21 +73,23 @@ impl MuscleSeries {
                 .collect()
         };
         Some(match self {
-            MuscleSeries::Excitation => s
-                .e
-                .as_ref()?
-                .iter()
-                .enumerate()
-                .filter_map(|(n, r)| Some([(*s.t.get(n)?, *r.get(m)?), (*s.t.get(n + 1)?, *r.get(m)?)]))
-                .flatten()
-                .collect(),
-            MuscleSeries::Activation => s
-                .a
-                .as_ref()?
-                .iter()
-                .enumerate()
-                .filter_map(|(n, r)| Some((*s.t.get(n)?, *r.get(m)?)))
-                .collect(),
+            MuscleSeries::Excitation => {
+                s.e.as_ref()?
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(n, r)| {
+                        Some([(*s.t.get(n)?, *r.get(m)?), (*s.t.get(n + 1)?, *r.get(m)?)])
+                    })
+                    .flatten()
+                    .collect()
+            }
+            MuscleSeries::Activation => {
+                s.a.as_ref()?
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(n, r)| Some((*s.t.get(n)?, *r.get(m)?)))
+                    .collect()
+            }
             MuscleSeries::Force => mid(s.muscle_force.as_ref()?),
             MuscleSeries::FibreLength => mid(s.norm_fibre_length.as_ref()?),
             MuscleSeries::FibreVelocity => mid(s.norm_fibre_velocity.as_ref()?),
@@ -94,8 +100,15 @@ impl MuscleSeries {
 /// One figure of a muscle quantity: a panel per muscle (named by the first muscle-driven
 /// solution's `muscles`), a line per muscle-driven solution. None when no solution has
 /// muscles.
-pub fn muscle_figure(which: MuscleSeries, solutions: &[SolutionFile]) -> Result<Option<String>, FigureError> {
-    let with: Vec<SolutionFile> = solutions.iter().filter(|s| s.muscles.is_some()).cloned().collect();
+pub fn muscle_figure(
+    which: MuscleSeries,
+    solutions: &[SolutionFile],
+) -> Result<Option<String>, FigureError> {
+    let with: Vec<SolutionFile> = solutions
+        .iter()
+        .filter(|s| s.muscles.is_some())
+        .cloned()
+        .collect();
     let Some(names) = with.first().and_then(|s| s.muscles.clone()) else {
         return Ok(None);
     };
@@ -104,7 +117,12 @@ pub fn muscle_figure(which: MuscleSeries, solutions: &[SolutionFile]) -> Result<
         let mut series = Vec::new();
         for s in &with {
             let pts = which.points(s, m).ok_or_else(|| {
-                FigureError::field(which.figure(), s, which.figure(), "the muscle fields are incomplete".into())
+                FigureError::field(
+                    which.figure(),
+                    s,
+                    which.figure(),
+                    "the muscle fields are incomplete".into(),
+                )
             })?;
             series.push((s.criterion.clone(), pts));
         }
