@@ -10,6 +10,7 @@ pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
 pub mod numbers;
+pub mod muscle_driven;
 pub mod problem;
 pub mod quality;
 pub mod redundant;

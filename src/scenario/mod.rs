@@ -5,6 +5,7 @@ pub mod convert;
 pub mod error;
 mod exact;
 pub mod input;
+pub mod muscles;
 pub mod overrides;
 pub mod probe;
 pub mod schema;
