@@ -106,9 +106,9 @@ fn nodal_kinematics_derivatives_match_finite_differences() {
                     fd2b.set_column(j * d + k, &dj.column(k));
                 }
             }
-            let scale = node.hessian.amax();
-            e2 = e2.max(relative((&fd2 - &node.hessian).amax(), scale));
-            e2b = e2b.max(relative((&fd2b - &node.hessian).amax(), scale));
+            let scale = node.hessian().amax();
+            e2 = e2.max(relative((&fd2 - node.hessian()).amax(), scale));
+            e2b = e2b.max(relative((&fd2b - node.hessian()).amax(), scale));
             // D^3F[mu][y] vs d/dt D^2F(u + t mu)[y].
             let mu = DVector::from_vec(uniform(&mut rng, d, 1.0));
             let y = DVector::from_vec(uniform(&mut rng, system.coordinates(), 1.0));

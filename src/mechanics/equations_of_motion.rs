@@ -212,10 +212,6 @@ impl ReducedDynamics {
         let own = at.node(0);
         let y = self.bracket(term, at);
         let value = self.value_with(term, at, &y);
-        let mut mp = own.jacobian.clone();
-        for (mut row, &m) in mp.row_iter_mut().zip(self.mass.iter()) {
-            row *= m;
-        }
         let mut du = Vec::new();
         for z in term.node_offsets() {
             let mut block = if z == 0 {
@@ -225,7 +221,7 @@ impl ReducedDynamics {
             };
             for &(zz, alpha) in &term.mass {
                 if zz == z {
-                    block += mp.tr_mul(&at.node(z).jacobian) * alpha;
+                    block += own.mass_product(at.node(z), &self.mass) * alpha;
                 }
             }
             for &(zz, kappa) in &term.spring {
@@ -265,16 +261,11 @@ impl ReducedDynamics {
         let y = self.bracket(term, at);
         let s = &own.jacobian * mu;
         let ms = s.component_mul(&self.mass);
-        let ds = own.hessian_times(mu);
-        let mut mds = ds;
-        for (mut row, &m) in mds.row_iter_mut().zip(self.mass.iter()) {
-            row *= m;
-        }
         let mut blocks = Vec::new();
         let mut centre = third_derivative_contracted(system, at.u(0), mu, &y);
         for &(z, alpha) in &term.mass {
             if z == 0 {
-                let cross = mds.tr_mul(&own.jacobian);
+                let cross = own.hessian_times_mass_product(mu, own, &self.mass);
                 centre +=
                     (&cross + cross.transpose()) * alpha + own.hessian_contracted(&ms) * alpha;
             }
@@ -284,7 +275,8 @@ impl ReducedDynamics {
             if z == 0 {
                 continue;
             }
-            let mixed = mds.tr_mul(&at.node(z).jacobian) * alpha; // rows: u_n, cols: u_{n+z}
+            // rows: u_n, cols: u_{n+z}
+            let mixed = own.hessian_times_mass_product(mu, at.node(z), &self.mass) * alpha;
             if z < 0 {
                 blocks.push(((z, 0), mixed.transpose()));
             } else {

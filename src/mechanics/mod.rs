@@ -16,10 +16,12 @@ pub mod kinematics;
 pub mod models;
 pub mod nodal;
 pub mod scalar;
+#[cfg(test)]
 mod separable;
 pub mod shape;
 pub mod simulate;
 pub mod system;
+mod tree_derivatives;
 
 pub use body::RigidBody;
 pub use body_point::BodyPoint;

@@ -1,67 +1,64 @@
 //! Exact derivatives of the nodal reparametrisation q = F(u) at one node.
 //!
 //! Everything the DMOCC equations need of a node is q_n = F(u_n), the null space matrix
-//! P(q_n) = DF(u_n) and the second derivatives D^2 F(u_n); the Hessian of the Lagrangian
-//! also needs third derivatives contracted with one direction. All come from forward-mode
-//! automatic differentiation of [`MultibodySystem::configuration`] with num-dual's
-//! hyper-dual numbers: exact to rounding.
-use super::separable::{self, Derivatives};
+//! P(q_n) = DF(u_n) and contractions of the second derivatives D^2 F(u_n); the Hessian of
+//! the Lagrangian also needs third derivatives contracted with two directions. For trees of
+//! revolute, universal and fixed joints all of them come from the world joint axes
+//! (`mechanics::tree_derivatives`: time and memory linear in the non-zeros of DF, no
+//! n x d^2 array); systems with spherical or free joints take forward-mode automatic
+//! differentiation of [`MultibodySystem::configuration`] with num-dual's hyper-dual
+//! numbers. Both are exact to rounding.
 use super::system::MultibodySystem;
+use super::tree_derivatives::{dense_mass_product, DofTree, TreeAxes};
 use nalgebra::{DMatrix, DVector};
 use num_dual::{HyperDual64, HyperHyperDual64};
+use std::sync::Arc;
 
-/// q = F(u), DF(u) and D^2 F(u) at one node.
+/// How a node holds its second derivatives.
+#[derive(Clone, Debug)]
+enum Second {
+    /// D^2 F = 0 (q itself as the coordinates).
+    Zero,
+    /// From the world joint axes of a revolute/universal/fixed tree.
+    Tree { axes: TreeAxes, tree: Arc<DofTree> },
+    /// Dense D^2 F (n x d^2, column j d + k is d^2 F / du_j du_k), from hyper-duals.
+    Dense(DMatrix<f64>),
+}
+
+/// q = F(u), DF(u) and (contractions of) D^2 F(u) at one node.
 #[derive(Clone, Debug)]
 pub struct NodalKinematics {
     /// q = F(u) (n).
     pub q: DVector<f64>,
     /// P = DF(u) (n x d): column i is dF/du_i.
     pub jacobian: DMatrix<f64>,
-    /// D^2 F(u) (n x d^2): column j d + k is d^2 F / du_j du_k. An empty matrix (no
-    /// columns) stands for D^2 F = 0 (q itself as the coordinates).
-    pub hessian: DMatrix<f64>,
+    second: Second,
 }
 
 impl NodalKinematics {
-    /// Evaluates F, DF and D^2 F at u: in plain f64 through the joint factors' own
-    /// derivatives when the system has no spherical joint (the separable products of `mechanics::separable`), else
-    /// with d(d+1)/2 hyper-dual evaluations of F.
+    /// Evaluates F and DF at u and prepares D^2 F: from the world joint axes when the
+    /// system has no spherical or free joint (O(n d) time and memory), else with
+    /// d(d+1)/2 hyper-dual evaluations of F.
     pub fn new(system: &MultibodySystem, u: &[f64]) -> Self {
-        if !separable::applies(system) {
+        let Some(tree) = system.dof_tree() else {
             return Self::new_dual(system, u);
-        }
+        };
         let (n, d) = (system.coordinates(), system.dofs());
         let mut q = DVector::zeros(n);
         let mut jacobian = DMatrix::zeros(n, d);
-        let mut hessian = DMatrix::zeros(n, d * d);
-        let mut work = Derivatives::new(system);
-        let mut alpha = vec![0u8; d];
-        work.eval(system, u, &alpha);
-        q.as_mut_slice().copy_from_slice(&work.q);
-        for j in 0..d {
-            alpha[j] = 1;
-            work.eval(system, u, &alpha);
-            jacobian.column_mut(j).copy_from_slice(&work.q);
-            for k in j..d {
-                alpha[k] += 1;
-                work.eval(system, u, &alpha);
-                alpha[k] -= 1;
-                hessian.column_mut(j * d + k).copy_from_slice(&work.q);
-                if k != j {
-                    hessian.column_mut(k * d + j).copy_from_slice(&work.q);
-                }
-            }
-            alpha[j] = 0;
-        }
+        let axes = TreeAxes::evaluate(system, tree, u, q.as_mut_slice(), &mut jacobian);
         NodalKinematics {
             q,
             jacobian,
-            hessian,
+            second: Second::Tree {
+                axes,
+                tree: Arc::clone(tree),
+            },
         }
     }
 
     /// Evaluates F, DF and D^2 F at u, with d(d+1)/2 hyper-dual evaluations of F (the
-    /// general path, for every joint kind).
+    /// general path, for every joint kind; it stores the dense n x d^2 array D^2 F).
     pub fn new_dual(system: &MultibodySystem, u: &[f64]) -> Self {
         let (n, d) = (system.coordinates(), system.dofs());
         let mut q = DVector::zeros(n);
@@ -92,7 +89,7 @@ impl NodalKinematics {
         NodalKinematics {
             q,
             jacobian,
-            hessian,
+            second: Second::Dense(hessian),
         }
     }
 
@@ -106,89 +103,122 @@ impl NodalKinematics {
         NodalKinematics {
             q: DVector::from_column_slice(q),
             jacobian: DMatrix::identity(q.len(), q.len()),
-            hessian: DMatrix::zeros(q.len(), 0),
+            second: Second::Zero,
+        }
+    }
+
+    /// D^2 F(u) as a dense n x d^2 matrix (column j d + k is d^2 F / du_j du_k): for
+    /// checks and small systems only (its size is cubic in the number of bodies).
+    pub fn hessian(&self) -> DMatrix<f64> {
+        let (n, d) = (self.q.len(), self.dofs());
+        match &self.second {
+            Second::Zero => DMatrix::zeros(n, d * d),
+            Second::Dense(h) => h.clone(),
+            Second::Tree { axes, tree } => {
+                let mut out = DMatrix::zeros(n, d * d);
+                for j in 0..d {
+                    let mut e = DVector::zeros(d);
+                    e[j] = 1.0;
+                    let col = axes.hessian_times(tree, self.q.as_slice(), e.as_slice());
+                    for k in 0..d {
+                        out.column_mut(j * d + k).copy_from(&col.column(k));
+                    }
+                }
+                out
+            }
         }
     }
 
     /// D^2 F\[y\] (d x d): entry (j, k) = y . d^2 F/du_j du_k.
     pub fn hessian_contracted(&self, y: &DVector<f64>) -> DMatrix<f64> {
         let d = self.dofs();
-        if self.hessian.ncols() == 0 {
-            return DMatrix::zeros(d, d);
+        match &self.second {
+            Second::Zero => DMatrix::zeros(d, d),
+            Second::Tree { axes, tree } => {
+                axes.hessian_contracted(tree, self.q.as_slice(), y.as_slice())
+            }
+            Second::Dense(h) => {
+                let flat = h.tr_mul(y);
+                DMatrix::from_fn(d, d, |j, k| flat[j * d + k])
+            }
         }
-        let flat = self.hessian.tr_mul(y);
-        DMatrix::from_fn(d, d, |j, k| flat[j * d + k])
     }
 
     /// D(DF mu) (n x d): column j is sum_i mu_i d^2 F/du_i du_j.
     pub fn hessian_times(&self, mu: &DVector<f64>) -> DMatrix<f64> {
         let (n, d) = (self.q.len(), self.dofs());
-        let mut out = DMatrix::zeros(n, d);
-        if self.hessian.ncols() == 0 {
-            return out;
-        }
-        for j in 0..d {
-            for i in 0..d {
-                if mu[i] != 0.0 {
-                    out.column_mut(j)
-                        .axpy(mu[i], &self.hessian.column(i * d + j), 1.0);
+        match &self.second {
+            Second::Zero => DMatrix::zeros(n, d),
+            Second::Tree { axes, tree } => {
+                axes.hessian_times(tree, self.q.as_slice(), mu.as_slice())
+            }
+            Second::Dense(h) => {
+                let mut out = DMatrix::zeros(n, d);
+                for j in 0..d {
+                    for i in 0..d {
+                        if mu[i] != 0.0 {
+                            out.column_mut(j).axpy(mu[i], &h.column(i * d + j), 1.0);
+                        }
+                    }
                 }
+                out
             }
         }
-        out
+    }
+
+    /// P^T M P' (d x d) with P = DF at this node, P' = DF at `other` and M = diag(mass).
+    pub fn mass_product(&self, other: &NodalKinematics, mass: &DVector<f64>) -> DMatrix<f64> {
+        match (&self.second, &other.second) {
+            (Second::Tree { axes, tree }, Second::Tree { axes: ob, .. }) => axes.mass_product(
+                ob,
+                tree,
+                mass.as_slice(),
+                self.q.as_slice(),
+                other.q.as_slice(),
+            ),
+            _ => dense_mass_product(&self.jacobian, &other.jacobian, mass),
+        }
+    }
+
+    /// D(P mu)^T M P' (d x d) with P = DF at this node, P' = DF at `other`: entry (a, b) =
+    /// sum_i mu_i (d^2 F/du_i du_a)^T M (dF'/du_b).
+    pub fn hessian_times_mass_product(
+        &self,
+        mu: &DVector<f64>,
+        other: &NodalKinematics,
+        mass: &DVector<f64>,
+    ) -> DMatrix<f64> {
+        match (&self.second, &other.second) {
+            (Second::Tree { axes, tree }, Second::Tree { axes: ob, .. }) => axes
+                .hessian_times_mass_product(
+                    ob,
+                    tree,
+                    mass.as_slice(),
+                    self.q.as_slice(),
+                    other.q.as_slice(),
+                    mu.as_slice(),
+                ),
+            _ => dense_mass_product(&self.hessian_times(mu), &other.jacobian, mass),
+        }
     }
 }
 
 /// D^3 F(u)\[mu\] contracted with y (d x d): entry (j, k) =
-/// y . sum_i mu_i d^3 F / du_i du_j du_k: from the d(d+1)(d+2)/6 distinct third
-/// derivatives in plain f64 when the system has no spherical joint
-/// (the separable products of `mechanics::separable`), else [`third_derivative_contracted_dual`].
+/// y . sum_i mu_i d^3 F / du_i du_j du_k: from the world joint axes in O(n + d depth)
+/// when the system has no spherical or free joint (`mechanics::tree_derivatives`), else
+/// [`third_derivative_contracted_dual`].
 pub fn third_derivative_contracted(
     system: &MultibodySystem,
     u: &[f64],
     mu: &DVector<f64>,
     y: &DVector<f64>,
 ) -> DMatrix<f64> {
-    if !separable::applies(system) {
+    let Some(tree) = system.dof_tree() else {
         return third_derivative_contracted_dual(system, u, mu, y);
-    }
-    let d = system.dofs();
-    let mut out = DMatrix::zeros(d, d);
-    let mut work = Derivatives::new(system);
-    let mut alpha = vec![0u8; d];
-    for i in 0..d {
-        for j in i..d {
-            for k in j..d {
-                alpha[i] += 1;
-                alpha[j] += 1;
-                alpha[k] += 1;
-                work.eval(system, u, &alpha);
-                alpha.fill(0);
-                let t: f64 = work.q.iter().zip(y.iter()).map(|(a, b)| a * b).sum();
-                // t = y . d^3F/du_i du_j du_k, symmetric in (i, j, k): entry (b, c) gets
-                // mu_a t for every ordering (a, b, c) of the distinct permutations.
-                let mut perms = [
-                    (i, j, k),
-                    (i, k, j),
-                    (j, i, k),
-                    (j, k, i),
-                    (k, i, j),
-                    (k, j, i),
-                ];
-                perms.sort_unstable();
-                let mut last = None;
-                for p in perms {
-                    if Some(p) == last {
-                        continue;
-                    }
-                    last = Some(p);
-                    let (a, b, c) = p;
-                    out[(b, c)] += mu[a] * t;
-                }
-            }
-        }
-    }
-    out
+    };
+    let mut q = vec![0.0; system.coordinates()];
+    let axes = TreeAxes::configuration(system, u, &mut q);
+    axes.third_contracted(tree, &q, mu.as_slice(), y.as_slice())
 }
 
 /// D^3 F(u)\[mu\] contracted with y (d x d): entry (j, k) =

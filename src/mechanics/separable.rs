@@ -130,7 +130,7 @@ mod tests {
             let dual = NodalKinematics::new_dual(&system, &u);
             assert!((&fast.q - &dual.q).amax() < 1e-15);
             assert!((&fast.jacobian - &dual.jacobian).amax() < 1e-15);
-            assert!((&fast.hessian - &dual.hessian).amax() < 1e-15);
+            assert!((fast.hessian() - dual.hessian()).amax() < 1e-15);
             let mu = DVector::from_vec(vec![0.3, -1.2, 0.8]);
             let y = DVector::from_fn(36, |i, _| ((i * 7) % 11) as f64 - 5.0);
             let a = crate::mechanics::nodal::third_derivative_contracted(&system, &u, &mu, &y);

@@ -202,8 +202,7 @@ fn predictor(
 impl MultibodySystem {
     /// The reduced mass matrix P^T M P (d x d) at a node.
     pub fn reduced_mass(&self, node: &NodalKinematics) -> DMatrix<f64> {
-        let m = DMatrix::from_diagonal(&DVector::from_vec(self.mass_diagonal()));
-        node.jacobian.tr_mul(&(m * &node.jacobian))
+        node.mass_product(node, &DVector::from_vec(self.mass_diagonal()))
     }
 
     /// Total energy at a node of a discrete trajectory,
@@ -239,12 +238,8 @@ impl MultibodySystem {
         let d = self.dofs();
         let m = DVector::from_vec(self.mass_diagonal());
         let v = DVector::from_column_slice(udot);
-        let mut quad = DVector::zeros(self.coordinates());
-        for j in 0..d {
-            for k in 0..d {
-                quad.axpy(v[j] * v[k], &node.hessian.column(j * d + k), 1.0);
-            }
-        }
+        // D^2F[udot, udot] = D(DF udot) udot.
+        let quad = node.hessian_times(&v) * &v;
         let grad_v = DVector::from_vec(self.potential_gradient());
         let mut rhs = DVector::from_column_slice(tau)
             - node.jacobian.tr_mul(&(quad.component_mul(&m) + grad_v));

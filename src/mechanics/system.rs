@@ -1,7 +1,9 @@
 //! A tree of rigid bodies attached to a fixed base by joints.
 use super::body::{RigidBody, BODY_COORDINATES};
 use super::joint::{Joint, JointKind};
+use super::tree_derivatives::DofTree;
 use nalgebra::Vector3;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a set of bodies and joints is not a valid tree system.
@@ -79,6 +81,8 @@ pub struct MultibodySystem {
     subtree: Vec<Vec<usize>>,
     /// Index of the joint whose child each body is.
     joint_of_body: Vec<usize>,
+    /// The tree of degrees of freedom (None with spherical or free joints).
+    dof_tree: Option<Arc<DofTree>>,
 }
 
 impl MultibodySystem {
@@ -169,7 +173,7 @@ impl MultibodySystem {
                 }
             }
         }
-        Ok(MultibodySystem {
+        let mut system = MultibodySystem {
             bodies,
             joints,
             gravity,
@@ -178,7 +182,10 @@ impl MultibodySystem {
             dof_offset,
             subtree,
             joint_of_body,
-        })
+            dof_tree: None,
+        };
+        system.dof_tree = DofTree::new(&system).map(Arc::new);
+        Ok(system)
     }
 
     /// Adds linear joint springs and dampers (one entry per degree of freedom).
@@ -241,6 +248,11 @@ impl MultibodySystem {
     /// Bodies moved by joint `j`: its child and all the child's descendants.
     pub fn subtree(&self, j: usize) -> &[usize] {
         &self.subtree[j]
+    }
+
+    /// The dof tree of a system without spherical or free joints.
+    pub(crate) fn dof_tree(&self) -> Option<&Arc<DofTree>> {
+        self.dof_tree.as_ref()
     }
 
     /// The joint whose child is body `k`.
