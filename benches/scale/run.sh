@@ -22,7 +22,7 @@ for spec in "10 10" "10 50" "20 50" "50 10" "100 10"; do
     set -- $spec
     python3 "$here/chain.py" "$1" "$2" > "$tmp/c.toml"
     timeout 300 /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" -q > "$tmp/out" 2>&1 || true
-    read -r wall kb < "$tmp/t"
+    read -r wall kb < "$tmp/t" || { wall="timeout (300)"; kb=0; }
     res=$(grep -o 'Solve_[A-Za-z_]*\|iterations [0-9]*' "$tmp/out" | tr '\n' ' ' || true)
     echo "| solve | $1 | $2 | $wall | $((kb / 1024)) | ${res:-failed} |"
 done

@@ -1,5 +1,6 @@
 //! Exact derivatives of q = F(u) in plain f64 for systems whose joints are revolute,
-//! universal or fixed (no spherical joint).
+//! universal or fixed (no spherical joint): the earlier fast path, kept as a test reference
+//! for `mechanics::tree_derivatives`.
 //!
 //! For such a system F is multilinear in the joint factors: every term of F is a product
 //! of at most one relative rotation R_rel,j(u_j) per joint (and constants), and the angles
@@ -131,6 +132,24 @@ mod tests {
             assert!((&fast.q - &dual.q).amax() < 1e-15);
             assert!((&fast.jacobian - &dual.jacobian).amax() < 1e-15);
             assert!((fast.hessian() - dual.hessian()).amax() < 1e-15);
+            // The joint-factor products of this module: a third, independent reference.
+            let mut work = Derivatives::new(&system);
+            let mut alpha = [0u8; 3];
+            let hessian = fast.hessian();
+            for j in 0..3 {
+                alpha[j] += 1;
+                work.eval(&system, &u, &alpha);
+                let col = DVector::from_column_slice(&work.q);
+                assert!((&col - fast.jacobian.column(j)).amax() < 1e-15);
+                for k in 0..3 {
+                    alpha[k] += 1;
+                    work.eval(&system, &u, &alpha);
+                    alpha[k] -= 1;
+                    let col = DVector::from_column_slice(&work.q);
+                    assert!((&col - hessian.column(3 * j + k)).amax() < 1e-15);
+                }
+                alpha[j] -= 1;
+            }
             let mu = DVector::from_vec(vec![0.3, -1.2, 0.8]);
             let y = DVector::from_fn(36, |i, _| ((i * 7) % 11) as f64 - 5.0);
             let a = crate::mechanics::nodal::third_derivative_contracted(&system, &u, &mu, &y);

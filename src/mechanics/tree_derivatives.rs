@@ -312,8 +312,8 @@ impl TreeAxes {
     }
 
     /// D^3F\[mu\]\[y\] (d x d): entry (j, k), j upstream of or equal to k, is
-    /// U_j . (B_k omega_j - beta_k omega_j) + omega_j . (B_k (U_k - U_j) - beta_k (U_k - U_j))
-    /// + omega_j . (D_k omega_k - delta_k omega_k), with B_k = \[omega_k\]x C_k,
+    /// U_j . (B_k omega_j - beta_k omega_j) + omega_j . (B_k (U_k - U_j) - beta_k (U_k - U_j)) +
+    /// omega_j . (D_k omega_k - delta_k omega_k), with B_k = \[omega_k\]x C_k,
     /// beta_k = tr B_k, D_k = sum over dofs i strictly below k of mu_i B_i,
     /// delta_k = tr D_k (the dof i of the sum upstream of j, between j and k, or below k).
     pub(crate) fn third_contracted(
