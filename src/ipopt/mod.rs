@@ -16,6 +16,7 @@
 mod derivative_check;
 mod error;
 mod ffi;
+mod linear_solver;
 mod problem;
 mod scaled;
 mod settings;
@@ -27,6 +28,7 @@ pub use derivative_check::{
     KindSummary,
 };
 pub use error::Error;
+pub use linear_solver::DMOCC as LINEAR_SOLVER_DMOCC;
 pub use problem::{Problem, Scaling};
 pub use scaled::Scaled;
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};

@@ -110,7 +110,9 @@ pub struct Settings {
     pub output_file: Option<PathBuf>,
     /// Print level of `output_file`, 0..=12 (default 5).
     pub output_file_print_level: i32,
-    /// `linear_solver`, e.g. `"mumps"` (default `None`).
+    /// `linear_solver`, e.g. `"mumps"` (default `None`: Ipopt's MUMPS), or
+    /// `"dmocc"` for dmocc's own KKT solver (crate `dmocc-kkt`, given to
+    /// Ipopt as MA27; see `linear_solver.rs`).
     pub linear_solver: Option<String>,
     /// `mu_strategy` (default `None`: Ipopt's monotone).
     pub mu_strategy: Option<MuStrategy>,

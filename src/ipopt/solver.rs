@@ -240,6 +240,7 @@ impl Solver {
         let _guard = SOLVE_LOCK
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
+        super::linear_solver::prepare(&mut options);
         let handle = Handle::create::<P>(&mut layout, state.jac_rows.len(), state.hess_rows.len())?;
         for (name, value) in &options {
             handle.add_option(name, value)?;
