@@ -481,3 +481,34 @@ fn concurrent_solves_are_serialised_and_correct() {
         }
     }
 }
+
+#[test]
+fn hs071_with_dmocc_linear_solver_matches_mumps() {
+    // dmocc's own KKT solver (Ipopt's MA27 interface) against MUMPS: same
+    // status, objective to 1e-9 relative, no more iterations.
+    let mumps = Solver::new(Settings::default())
+        .solve(&mut Hs071::default())
+        .unwrap();
+    let dmocc = Solver::new(Settings {
+        linear_solver: Some("dmocc".into()),
+        ..Settings::default()
+    })
+    .solve(&mut Hs071::default())
+    .unwrap();
+    assert_optimal(&dmocc, 1e-6);
+    assert_eq!(dmocc.status, mumps.status);
+    let rel = (dmocc.objective - mumps.objective).abs() / mumps.objective.abs();
+    assert!(rel <= 1e-9, "relative difference {rel:e}");
+    assert!(
+        dmocc.iterations <= mumps.iterations,
+        "dmocc {} > mumps {} iterations",
+        dmocc.iterations,
+        mumps.iterations
+    );
+    // MUMPS is still the default after a dmocc solve, and the real MA27
+    // (absent here) is looked for in libhsl.so again, not silently ours.
+    let again = Solver::new(Settings::default())
+        .solve(&mut Hs071::default())
+        .unwrap();
+    assert_eq!(again.iterations, mumps.iterations);
+}

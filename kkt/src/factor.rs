@@ -15,6 +15,7 @@
 use crate::ldl::{self, Breakdown, Numeric, PivotTests, Symbolic, ROOT};
 use crate::ordering;
 use crate::pattern::{self, Triplets};
+use crate::scaling;
 
 /// A factorisation `P A P^T = L D L^T`.
 #[derive(Debug, Clone)]
@@ -31,6 +32,8 @@ pub struct Factor {
     pub rank: usize,
     /// Number of pivots delayed in this factorisation.
     pub delays: usize,
+    /// The symmetric scaling `s`: the factor is that of `S A S`.
+    pub scale: Vec<f64>,
 }
 
 /// The largest number of delays tried before the matrix is declared
@@ -39,8 +42,17 @@ pub fn delay_budget(n: usize) -> usize {
     16 + n / 16
 }
 
-/// Factorises `A` (triplets `t`, values `values`) starting from `order`.
+/// Factorises `S A S` (triplets `t`, values `values`, `S` its
+/// equilibration) starting from `order`.
 pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTests) -> Factor {
+    let scale = scaling::equilibrate(t, values);
+    let scaled = scaling::scaled(t, values, &scale);
+    let mut f = factorize_unscaled(t, &scaled, order, tests);
+    f.scale = scale;
+    f
+}
+
+fn factorize_unscaled(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTests) -> Factor {
     let mut order = order;
     let budget = delay_budget(t.n);
     let mut delays = 0;
@@ -73,6 +85,7 @@ pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTe
 }
 
 fn finish(order: Vec<usize>, symbolic: Symbolic, numeric: Numeric, delays: usize) -> Factor {
+    let n = order.len();
     let negative = numeric.d.iter().filter(|&&d| d < 0.0).count();
     let rank = numeric.d.iter().filter(|d| d.is_finite()).count();
     Factor {
@@ -82,13 +95,14 @@ fn finish(order: Vec<usize>, symbolic: Symbolic, numeric: Numeric, delays: usize
         negative,
         rank,
         delays,
+        scale: vec![1.0; n],
     }
 }
 
 impl Factor {
-    /// Solves `A x = b` in place.
+    /// Solves `A x = b` in place: `x = S (S A S)^{-1} S b`.
     pub fn solve(&self, x: &mut [f64]) {
-        let mut w: Vec<f64> = self.order.iter().map(|&i| x[i]).collect();
+        let mut w: Vec<f64> = self.order.iter().map(|&i| x[i] * self.scale[i]).collect();
         ldl::solve(
             &self.symbolic.lp,
             &self.numeric.li,
@@ -97,7 +111,7 @@ impl Factor {
             &mut w,
         );
         for (k, &i) in self.order.iter().enumerate() {
-            x[i] = w[k];
+            x[i] = w[k] * self.scale[i];
         }
     }
 }

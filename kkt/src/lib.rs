@@ -3,6 +3,7 @@
 //! loader) uses it as `linear_solver = ma27`.
 //!
 //! - [`ordering`]: AMD pivot order on the pattern of `A + A^T`;
+//! - [`scaling`]: symmetric equilibration `S A S`;
 //! - [`ldl`]: up-looking LDL^T with 1x1 pivots, zero-pivot and threshold tests;
 //! - [`factor`]: delayed pivots, rank, inertia (number of negative pivots);
 //! - [`ma27`] and [`ffi`]: MA27ID/AD/BD/CD on slices and as C entry points;
@@ -17,6 +18,7 @@ pub mod ldl;
 pub mod ma27;
 pub mod ordering;
 pub mod pattern;
+pub mod scaling;
 pub mod workspace;
 
 pub use factor::Factor;

@@ -1,6 +1,7 @@
 //! The factor stored in MA27's own arrays, so that the calls keep no state:
 //! `IW = [MAGIC, n, lnz, negative, rank, Lp (n + 1), Li (lnz), order (n)]`
-//! and `A = [D (n), Lx (lnz)]`, all indices 0-based.
+//! and `A = [D (n), S (n), Lx (lnz)]` (S the equilibration), all indices
+//! 0-based.
 //!
 //! Ipopt sizes `A` and `IW` from INFO(5) and INFO(6) of the analysis and
 //! grows them when the factorisation returns IFLAG = -4 (LA too small) or
@@ -14,7 +15,7 @@ const HEADER: usize = 5;
 
 /// Length of `A` needed for a factor with `lnz` entries of `L`.
 pub fn la_needed(n: usize, lnz: usize) -> usize {
-    n + lnz
+    2 * n + lnz
 }
 
 /// Length of `IW` needed for a factor with `lnz` entries of `L`.
@@ -43,7 +44,8 @@ pub fn store(f: &Factor, a: &mut [f64], iw: &mut [i32]) {
         *dst = src as i32;
     }
     a[..n].copy_from_slice(&f.numeric.d);
-    a[n..n + lnz].copy_from_slice(&f.numeric.lx);
+    a[n..2 * n].copy_from_slice(&f.scale);
+    a[2 * n..2 * n + lnz].copy_from_slice(&f.numeric.lx);
 }
 
 /// A view of a stored factor.
@@ -52,6 +54,7 @@ pub struct Stored<'a> {
     li: &'a [i32],
     order: &'a [i32],
     d: &'a [f64],
+    scale: &'a [f64],
     lx: &'a [f64],
 }
 
@@ -78,17 +81,19 @@ pub fn load<'a>(n: usize, a: &'a [f64], iw: &'a [i32]) -> Option<Stored<'a>> {
         li,
         order,
         d: &a[..n],
-        lx: &a[n..n + lnz],
+        scale: &a[n..2 * n],
+        lx: &a[2 * n..2 * n + lnz],
     })
 }
 
 impl Stored<'_> {
     /// Solves `A x = rhs` in place, with `w` (n entries) as workspace:
-    /// `w = P rhs`, `w = L^{-T} D^{-1} L^{-1} w`, `rhs = P^T w`.
+    /// `w = P S rhs`, `w = L^{-T} D^{-1} L^{-1} w`, `rhs = S P^T w`.
     pub fn solve(&self, rhs: &mut [f64], w: &mut [f64]) {
         let n = self.d.len();
         for k in 0..n {
-            w[k] = rhs[self.order[k] as usize];
+            let i = self.order[k] as usize;
+            w[k] = rhs[i] * self.scale[i];
         }
         for j in 0..n {
             let wj = w[j];
@@ -107,7 +112,8 @@ impl Stored<'_> {
             w[j] = wj;
         }
         for k in 0..n {
-            rhs[self.order[k] as usize] = w[k];
+            let i = self.order[k] as usize;
+            rhs[i] = w[k] * self.scale[i];
         }
     }
 }

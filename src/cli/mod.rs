@@ -106,6 +106,10 @@ pub struct Overrides {
     /// Do not show progress.
     #[arg(long, short)]
     quiet: bool,
+    /// Ipopt's linear solver: mumps (default) or dmocc (dmocc's own KKT
+    /// solver); overrides solver.linear_solver.
+    #[arg(long, value_name = "SOLVER")]
+    linear_solver: Option<String>,
 }
 
 /// Runs the command line and returns the process's exit code.

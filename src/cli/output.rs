@@ -25,6 +25,15 @@ pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scena
         }
         s.options.starts = k;
     }
+    if let Some(ls) = &o.linear_solver {
+        if !dmocc::ipopt::LINEAR_SOLVERS.contains(&ls.as_str()) {
+            return Err(format!(
+                "--linear-solver {ls}: use one of {}",
+                dmocc::ipopt::LINEAR_SOLVERS.join(", ")
+            ));
+        }
+        s.options.settings.linear_solver = Some(ls.clone());
+    }
     if let Some(name) = criterion {
         s.problem.criterion = with_criterion(&s, name)?;
     }

@@ -23,6 +23,12 @@ use super::settings::OptionValue;
 /// The value of `linear_solver` that selects dmocc's solver.
 pub const DMOCC: &str = "dmocc";
 
+/// The values of `linear_solver` dmocc accepts: Ipopt 3.11's own names and
+/// `dmocc`.
+pub const LINEAR_SOLVERS: &[&str] = &[
+    "mumps", DMOCC, "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "wsmp", "custom",
+];
+
 extern "C" {
     fn LSL_setMA27(ma27ad: Ma27Ad, ma27bd: Ma27Bd, ma27cd: Ma27Cd, ma27id: Ma27Id);
     fn LSL_unloadHSL() -> c_int;

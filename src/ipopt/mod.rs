@@ -28,7 +28,7 @@ pub use derivative_check::{
     KindSummary,
 };
 pub use error::Error;
-pub use linear_solver::DMOCC as LINEAR_SOLVER_DMOCC;
+pub use linear_solver::{DMOCC as LINEAR_SOLVER_DMOCC, LINEAR_SOLVERS};
 pub use problem::{Problem, Scaling};
 pub use scaled::Scaled;
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};

@@ -1137,6 +1137,16 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
     if let Some(seed) = s.seed {
         options.seed = seed;
     }
+    if let Some(ls) = &s.linear_solver {
+        if !crate::ipopt::LINEAR_SOLVERS.contains(&ls.as_str()) {
+            return Err(ctx.err(
+                "solver.linear_solver",
+                format!("`{ls}` is not a linear solver"),
+                format!("use one of {}", crate::ipopt::LINEAR_SOLVERS.join(", ")),
+            ));
+        }
+        options.settings.linear_solver = Some(ls.clone());
+    }
     for (name, value) in &s.options {
         let field = format!("solver.options.{name}");
         let v = match value {

@@ -254,6 +254,10 @@ pub struct SolverSpec {
     /// Any further Ipopt option by name.
     #[serde(default)]
     pub options: BTreeMap<String, toml::Value>,
+    /// Ipopt's linear solver: `"mumps"` (the default) or `"dmocc"` (dmocc's
+    /// own KKT solver), or another of Ipopt's names.
+    #[serde(default)]
+    pub linear_solver: Option<String>,
 }
 
 /// A workspace constraint on a body point at every node: a half-space

@@ -1,0 +1,302 @@
+//! dmocc's KKT solver (crate `dmocc-kkt`) through MA27's calling sequence,
+//! driven as Ipopt's `Ma27TSolverInterface` drives it: the inertia (INFO(15),
+//! the number of negative eigenvalues) against matrices of known inertia,
+//! including singular and badly scaled ones; the solution's residual; and
+//! the failure paths Ipopt reacts to (IFLAG = 3 singular, -3 / -4 workspace
+//! too small, then a successful retry with the length returned in INFO(2)).
+
+use dmocc_kkt::ma27;
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A symmetric matrix as 1-based lower-triangle triplets plus its dense form.
+struct Sym {
+    n: usize,
+    irn: Vec<i32>,
+    icn: Vec<i32>,
+    a: Vec<f64>,
+    dense: DMatrix<f64>,
+}
+
+impl Sym {
+    /// The nonzero lower triangle of `m` (and every diagonal entry, as Ipopt
+    /// passes them).
+    fn from_dense(m: &DMatrix<f64>) -> Sym {
+        let n = m.nrows();
+        let (mut irn, mut icn, mut a) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..n {
+            for i in j..n {
+                if i == j || m[(i, j)] != 0.0 {
+                    irn.push(i as i32 + 1);
+                    icn.push(j as i32 + 1);
+                    a.push(m[(i, j)]);
+                }
+            }
+        }
+        Sym {
+            n,
+            irn,
+            icn,
+            a,
+            dense: m.clone(),
+        }
+    }
+}
+
+/// What one analysis + factorisation returned.
+struct Outcome {
+    iflag: i32,
+    ierror: i32,
+    negative: i32,
+    a: Vec<f64>,
+    iw: Vec<i32>,
+}
+
+/// MA27ID, MA27AD, MA27BD with Ipopt's workspace sizes (LIW = 2 (2 NZ +
+/// 3 N + 1) for the analysis; LA, LIW = `la_factor`, `liw_factor` times
+/// INFO(5), INFO(6) for the factorisation) and Ipopt's pivot tolerance.
+fn factorise(s: &Sym, la_factor: f64, liw_factor: f64) -> Outcome {
+    let (mut icntl, mut cntl) = ([0i32; 30], [0.0; 5]);
+    ma27::init(&mut icntl, &mut cntl);
+    cntl[0] = 1e-8;
+    let n = s.n as i32;
+    let nz = s.a.len();
+    let liw0 = (2 * (2 * nz + 3 * s.n + 1)) as i32;
+    let mut ikeep = vec![0i32; 3 * s.n];
+    let mut info = [0i32; 20];
+    ma27::analyse(n, &s.irn, &s.icn, liw0, &mut ikeep, 0, &mut info);
+    assert_eq!(info[0], 0, "MA27AD INFO(1)");
+    let la = ((la_factor * info[4] as f64) as usize).max(nz);
+    let liw = (liw_factor * info[5] as f64) as usize;
+    let mut a = vec![0.0; la];
+    a[..nz].copy_from_slice(&s.a);
+    let mut iw = vec![0i32; liw];
+    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    Outcome {
+        iflag: info[0],
+        ierror: info[1],
+        negative: info[14],
+        a,
+        iw,
+    }
+}
+
+fn eigen_negative(m: &DMatrix<f64>) -> usize {
+    m.clone()
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .filter(|&&l| l < 0.0)
+        .count()
+}
+
+/// `||A x - b||_inf / (||A||_inf ||x||_inf + ||b||_inf)` after MA27CD.
+fn solve_residual(s: &Sym, out: &Outcome, rng: &mut ChaCha8Rng) -> f64 {
+    let b = DVector::from_fn(s.n, |_, _| rng.random_range(-1.0..1.0));
+    let mut x = b.as_slice().to_vec();
+    let mut w = vec![0.0; s.n];
+    assert!(ma27::solve(s.n as i32, &out.a, &out.iw, &mut w, &mut x));
+    let x = DVector::from_vec(x);
+    let r = &s.dense * &x - &b;
+    r.amax() / (s.dense.amax() * s.n as f64 * x.amax() + b.amax())
+}
+
+fn random_orthogonal(n: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+    let m = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+    m.qr().q()
+}
+
+#[test]
+fn dense_matrices_with_prescribed_eigenvalues() {
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    for (n, neg) in [(1, 0), (1, 1), (5, 2), (20, 0), (20, 20), (30, 7), (40, 19)] {
+        let q = random_orthogonal(n, &mut rng);
+        let lambda = DVector::from_fn(n, |i, _| {
+            let mag = 10f64.powf(rng.random_range(-3.0..3.0));
+            if i < neg {
+                -mag
+            } else {
+                mag
+            }
+        });
+        let m = &q * DMatrix::from_diagonal(&lambda) * q.transpose();
+        let m = (&m + m.transpose()) * 0.5;
+        let s = Sym::from_dense(&m);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 0, "n = {n}");
+        assert_eq!(out.negative as usize, neg, "n = {n}");
+        let r = solve_residual(&s, &out, &mut rng);
+        assert!(r < 1e-12, "n = {n}: residual {r:e}");
+    }
+}
+
+/// A banded KKT matrix like an OCP's: `[H + sigma I, J^T; J, -delta I]`
+/// with `H` tridiagonal in blocks of `b` and `J` coupling consecutive
+/// blocks, so the inertia is `(nx, m, 0)` when `H` is positive definite on
+/// the null space of `J`.
+fn banded_kkt(nodes: usize, b: usize, h_shift: f64, delta: f64, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+    let nx = nodes * b;
+    let m = (nodes - 1) * (b / 2);
+    let n = nx + m;
+    let mut k = DMatrix::zeros(n, n);
+    for i in 0..nx {
+        k[(i, i)] = h_shift + rng.random_range(0.0..1.0);
+        if i + 1 < nx {
+            let v = rng.random_range(-0.3..0.3);
+            k[(i + 1, i)] = v;
+            k[(i, i + 1)] = v;
+        }
+    }
+    for c in 0..m {
+        let node = c / (b / 2);
+        for j in node * b..(node + 2) * b {
+            let v = rng.random_range(-1.0..1.0);
+            k[(nx + c, j)] = v;
+            k[(j, nx + c)] = v;
+        }
+        k[(nx + c, nx + c)] = -delta;
+    }
+    k
+}
+
+#[test]
+fn kkt_matrices_have_the_inertia_of_their_eigenvalues() {
+    let mut rng = ChaCha8Rng::seed_from_u64(71);
+    // Positive definite H (inertia (nx, m, 0)), indefinite H (more negative
+    // eigenvalues: what Ipopt's inertia correction detects), with and
+    // without the -delta_c block.
+    for (nodes, b, shift, delta) in [
+        (10, 4, 1.0, 0.0),
+        (10, 4, 1.0, 1e-8),
+        (25, 6, 0.5, 0.0),
+        (12, 4, -1.5, 0.0),
+        (12, 4, -0.7, 1e-6),
+        (40, 6, -0.2, 0.0),
+    ] {
+        let m = banded_kkt(nodes, b, shift, delta, &mut rng);
+        let s = Sym::from_dense(&m);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 0, "nodes {nodes}, shift {shift}");
+        assert_eq!(
+            out.negative as usize,
+            eigen_negative(&m),
+            "nodes {nodes}, shift {shift}, delta {delta}"
+        );
+        let r = solve_residual(&s, &out, &mut rng);
+        assert!(r < 1e-10, "nodes {nodes}: residual {r:e}");
+    }
+}
+
+#[test]
+fn badly_scaled_matrices_keep_their_inertia() {
+    // D K D has the inertia of K for any nonsingular diagonal D (Sylvester);
+    // D spans 16 orders of magnitude.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for shift in [1.0, -0.8] {
+        let k = banded_kkt(15, 4, shift, 0.0, &mut rng);
+        let n = k.nrows();
+        let d = DVector::from_fn(n, |_, _| 10f64.powf(rng.random_range(-8.0..8.0)));
+        let dk = DMatrix::from_diagonal(&d) * &k * DMatrix::from_diagonal(&d);
+        let s = Sym::from_dense(&dk);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 0, "shift {shift}");
+        assert_eq!(out.negative as usize, eigen_negative(&k), "shift {shift}");
+        // Accuracy measured in the unscaled system: D x solves K (D x) = D^{-1} b.
+        let b = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let rhs = DMatrix::from_diagonal(&d) * &b;
+        let mut x = rhs.as_slice().to_vec();
+        let mut w = vec![0.0; n];
+        assert!(ma27::solve(n as i32, &out.a, &out.iw, &mut w, &mut x));
+        let y = DMatrix::from_diagonal(&d) * DVector::from_vec(x);
+        let r = (&k * &y - &b).amax() / (k.amax() * y.amax() + b.amax());
+        assert!(r < 1e-8, "shift {shift}: scaled residual {r:e}");
+    }
+}
+
+#[test]
+fn singular_matrices_are_reported_rank_deficient() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    // [[1, 1], [1, 1]]: rank 1.
+    let ones = DMatrix::from_element(2, 2, 1.0);
+    // The zero matrix of order 4: rank 0.
+    let zero = DMatrix::zeros(4, 4);
+    // A KKT matrix whose Jacobian repeats a row (linearly dependent
+    // constraints, Ipopt's delta_c = 0): rank n - 1.
+    let mut kkt = banded_kkt(8, 4, 1.0, 0.0, &mut rng);
+    let nx = 8 * 4;
+    let (r0, r1) = (nx, nx + 1);
+    for j in 0..nx {
+        let v = kkt[(r0, j)];
+        kkt[(r1, j)] = v;
+        kkt[(j, r1)] = v;
+    }
+    // A diagonal matrix with one exact zero between huge and tiny entries.
+    let diag = DMatrix::from_diagonal(&DVector::from_vec(vec![1e10, -1e-10, 0.0, 3.0]));
+    for (name, m, rank) in [
+        ("ones", ones, 1),
+        ("zero", zero, 0),
+        ("dependent rows", kkt.clone(), kkt.nrows() - 1),
+        ("diagonal", diag, 3),
+    ] {
+        let s = Sym::from_dense(&m);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 3, "{name}: IFLAG (Ipopt: SYMSOLVER_SINGULAR)");
+        assert_eq!(out.ierror as usize, rank, "{name}: rank in INFO(2)");
+    }
+    // Nonsingular despite entries of 1e-10 and 1e10: not declared singular.
+    let s = Sym::from_dense(&DMatrix::from_diagonal(&DVector::from_vec(vec![
+        1e10, -1e-10, 1e-300, 3.0,
+    ])));
+    let out = factorise(&s, 5.0, 5.0);
+    assert_eq!((out.iflag, out.negative), (0, 1));
+}
+
+#[test]
+fn too_small_workspaces_are_reported_with_the_length_needed() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let m = banded_kkt(20, 4, 1.0, 0.0, &mut rng);
+    let s = Sym::from_dense(&m);
+    // LA = NZ (the values only): IFLAG = -4, INFO(2) the LA needed.
+    let out = factorise(&s, 0.0, 5.0);
+    assert_eq!(out.iflag, -4);
+    let la_needed = out.ierror as usize;
+    assert!(la_needed > s.a.len());
+    // LIW too small: IFLAG = -3, INFO(2) the LIW needed.
+    let out = factorise(&s, 5.0, 0.1);
+    assert_eq!(out.iflag, -3);
+    assert!(out.ierror > 0);
+    // With exactly the lengths returned the factorisation succeeds.
+    let (mut icntl, mut cntl) = ([0i32; 30], [0.0; 5]);
+    ma27::init(&mut icntl, &mut cntl);
+    cntl[0] = 1e-8;
+    let n = s.n as i32;
+    let nz = s.a.len();
+    let mut ikeep = vec![0i32; 3 * s.n];
+    let mut info = [0i32; 20];
+    ma27::analyse(n, &s.irn, &s.icn, (4 * nz + 6 * s.n + 2) as i32, &mut ikeep, 0, &mut info);
+    let mut a = vec![0.0; la_needed];
+    a[..nz].copy_from_slice(&s.a);
+    let mut iw = vec![0i32; 1];
+    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    assert_eq!(info[0], -3);
+    let mut iw = vec![0i32; info[1] as usize];
+    a[..nz].copy_from_slice(&s.a);
+    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    assert_eq!(info[0], 0);
+    assert_eq!(info[14] as usize, eigen_negative(&m));
+}
+
+#[test]
+fn analysis_rejects_bad_sizes_and_counts_out_of_range_entries() {
+    let mut ikeep = vec![0i32; 6];
+    let mut info = [0i32; 20];
+    ma27::analyse(0, &[], &[], 10, &mut ikeep, 0, &mut info);
+    assert_eq!(info[0], -1);
+    // LIW below 2 NZ + 3 N + 1.
+    ma27::analyse(2, &[1, 2], &[1, 2], 3, &mut ikeep, 0, &mut info);
+    assert_eq!((info[0], info[1]), (-3, 11));
+    // An index outside 1..=N: warning IFLAG = 1 with the count in INFO(2).
+    ma27::analyse(2, &[1, 3, 2], &[1, 1, 2], 100, &mut ikeep, 0, &mut info);
+    assert_eq!((info[0], info[1]), (1, 1));
+}
