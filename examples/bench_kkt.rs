@@ -39,7 +39,10 @@ fn best_of(problem: &OptimalControlProblem, settings: &Settings, repeat: usize) 
     let mut best: Option<OcpSolution> = None;
     for _ in 0..repeat {
         let sol = solve_from(problem, &guess, settings, &mut |_| true).expect("solves");
-        if best.as_ref().is_none_or(|b| sol.solve_seconds < b.solve_seconds) {
+        if best
+            .as_ref()
+            .is_none_or(|b| sol.solve_seconds < b.solve_seconds)
+        {
             best = Some(sol);
         }
     }
@@ -56,12 +59,26 @@ fn main() {
     let hand = dmocc::scenario::load(Path::new("scenarios/five_finger_hand.toml")).expect("loads");
     println!(
         "{:<20} {:>5} | {:>22} {:>5} {:>9} | {:>22} {:>5} {:>9} | {:>6} {:>8}",
-        "problem", "N", "MUMPS status", "it", "time [s]", "dmocc status", "it", "time [s]", "ratio", "rel dJ"
+        "problem",
+        "N",
+        "MUMPS status",
+        "it",
+        "time [s]",
+        "dmocc status",
+        "it",
+        "time [s]",
+        "ratio",
+        "rel dJ"
     );
     for &n in &ns {
         let mut cases: Vec<(String, OptimalControlProblem)> = PAPER_CRITERIA
             .iter()
-            .map(|c| (c.to_string(), index_finger_problem(c, n).expect("a criterion")))
+            .map(|c| {
+                (
+                    c.to_string(),
+                    index_finger_problem(c, n).expect("a criterion"),
+                )
+            })
             .collect();
         let mut p = hand.problem.clone();
         p.intervals = n;

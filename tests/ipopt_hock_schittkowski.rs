@@ -303,3 +303,38 @@ fn hs_problems_pass_the_derivative_checker() {
         assert!(report.is_ok(), "{report}");
     }
 }
+
+#[test]
+fn dmocc_linear_solver_matches_mumps_on_every_problem() {
+    // dmocc's own KKT solver (Ipopt's MA27 interface, crate dmocc-kkt)
+    // against MUMPS: same status, objective to 1e-9 relative (absolute for
+    // the zero optimum of Rosenbrock), no more iterations.
+    for (name, make) in [
+        ("rosenbrock", rosenbrock as fn() -> Dense),
+        ("hs4", hs4),
+        ("hs6", hs6),
+        ("hs40", hs40),
+    ] {
+        let mumps = Solver::new(Settings::default()).solve(&mut make()).unwrap();
+        let ours = Solver::new(Settings {
+            linear_solver: Some("dmocc".into()),
+            ..Settings::default()
+        })
+        .solve(&mut make())
+        .unwrap();
+        assert_eq!(ours.status, mumps.status, "{name}");
+        let diff = (ours.objective - mumps.objective).abs();
+        assert!(
+            diff <= 1e-9 * mumps.objective.abs().max(1.0),
+            "{name}: {} vs {}",
+            ours.objective,
+            mumps.objective
+        );
+        assert!(
+            ours.iterations <= mumps.iterations,
+            "{name}: {} > {} iterations",
+            ours.iterations,
+            mumps.iterations
+        );
+    }
+}

@@ -72,7 +72,9 @@ fn factorise(s: &Sym, la_factor: f64, liw_factor: f64) -> Outcome {
     let mut a = vec![0.0; la];
     a[..nz].copy_from_slice(&s.a);
     let mut iw = vec![0i32; liw];
-    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    ma27::factorise(
+        n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info,
+    );
     Outcome {
         iflag: info[0],
         ierror: info[1],
@@ -135,7 +137,13 @@ fn dense_matrices_with_prescribed_eigenvalues() {
 /// with `H` tridiagonal in blocks of `b` and `J` coupling consecutive
 /// blocks, so the inertia is `(nx, m, 0)` when `H` is positive definite on
 /// the null space of `J`.
-fn banded_kkt(nodes: usize, b: usize, h_shift: f64, delta: f64, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+fn banded_kkt(
+    nodes: usize,
+    b: usize,
+    h_shift: f64,
+    delta: f64,
+    rng: &mut ChaCha8Rng,
+) -> DMatrix<f64> {
     let nx = nodes * b;
     let m = (nodes - 1) * (b / 2);
     let n = nx + m;
@@ -274,15 +282,27 @@ fn too_small_workspaces_are_reported_with_the_length_needed() {
     let nz = s.a.len();
     let mut ikeep = vec![0i32; 3 * s.n];
     let mut info = [0i32; 20];
-    ma27::analyse(n, &s.irn, &s.icn, (4 * nz + 6 * s.n + 2) as i32, &mut ikeep, 0, &mut info);
+    ma27::analyse(
+        n,
+        &s.irn,
+        &s.icn,
+        (4 * nz + 6 * s.n + 2) as i32,
+        &mut ikeep,
+        0,
+        &mut info,
+    );
     let mut a = vec![0.0; la_needed];
     a[..nz].copy_from_slice(&s.a);
     let mut iw = vec![0i32; 1];
-    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    ma27::factorise(
+        n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info,
+    );
     assert_eq!(info[0], -3);
     let mut iw = vec![0i32; info[1] as usize];
     a[..nz].copy_from_slice(&s.a);
-    ma27::factorise(n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info);
+    ma27::factorise(
+        n, &s.irn, &s.icn, &mut a, &mut iw, &mut ikeep, &cntl, &mut info,
+    );
     assert_eq!(info[0], 0);
     assert_eq!(info[14] as usize, eigen_negative(&m));
 }

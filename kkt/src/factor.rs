@@ -52,7 +52,12 @@ pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTe
     f
 }
 
-fn factorize_unscaled(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTests) -> Factor {
+fn factorize_unscaled(
+    t: &Triplets,
+    values: &[f64],
+    order: Vec<usize>,
+    tests: PivotTests,
+) -> Factor {
     let mut order = order;
     let budget = delay_budget(t.n);
     let mut delays = 0;
@@ -65,9 +70,7 @@ fn factorize_unscaled(t: &Triplets, values: &[f64], order: Vec<usize>, tests: Pi
             Err(e) => e,
         };
         let moved = match breakdown {
-            Breakdown::ZeroPivot(k) if symbolic.parent[k] != ROOT => {
-                Some((k, symbolic.parent[k]))
-            }
+            Breakdown::ZeroPivot(k) if symbolic.parent[k] != ROOT => Some((k, symbolic.parent[k])),
             Breakdown::Growth { pivot, row } => Some((pivot, row)),
             Breakdown::ZeroPivot(_) => None,
         };

@@ -63,8 +63,16 @@ pub unsafe extern "C" fn ma27ad(
         let info = slice::from_raw_parts_mut(info, ma27::LINFO);
         let (n, nz) = (*n, *nz);
         let m = len(nz);
-        let irn = if m > 0 { slice::from_raw_parts(irn, m) } else { &[] };
-        let icn = if m > 0 { slice::from_raw_parts(icn, m) } else { &[] };
+        let irn = if m > 0 {
+            slice::from_raw_parts(irn, m)
+        } else {
+            &[]
+        };
+        let icn = if m > 0 {
+            slice::from_raw_parts(icn, m)
+        } else {
+            &[]
+        };
         let ikeep: &mut [i32] = if n > 0 {
             slice::from_raw_parts_mut(ikeep, 3 * len(n))
         } else {
@@ -116,8 +124,16 @@ pub unsafe extern "C" fn ma27bd(
         let info = slice::from_raw_parts_mut(info, ma27::LINFO);
         let (n, nz) = (*n, *nz);
         let m = len(nz);
-        let irn = if m > 0 { slice::from_raw_parts(irn, m) } else { &[] };
-        let icn = if m > 0 { slice::from_raw_parts(icn, m) } else { &[] };
+        let irn = if m > 0 {
+            slice::from_raw_parts(irn, m)
+        } else {
+            &[]
+        };
+        let icn = if m > 0 {
+            slice::from_raw_parts(icn, m)
+        } else {
+            &[]
+        };
         let a: &mut [f64] = if *la > 0 {
             slice::from_raw_parts_mut(a, len(*la))
         } else {

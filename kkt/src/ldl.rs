@@ -124,7 +124,11 @@ fn run(b: &UpperCsc, s: &Symbolic, tests: PivotTests, skip: bool) -> Result<Nume
     let mut pattern = vec![0usize; n];
     let mut flag = vec![0usize; n];
     let mut fill = vec![0usize; n];
-    let bound = if tests.u > 0.0 { 1.0 / tests.u } else { f64::INFINITY };
+    let bound = if tests.u > 0.0 {
+        1.0 / tests.u
+    } else {
+        f64::INFINITY
+    };
     for k in 0..n {
         let top = reach(b, s, k, &mut y, &mut pattern, &mut flag);
         let mut dk = y[k];

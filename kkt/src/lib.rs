@@ -27,7 +27,13 @@ pub use pattern::Triplets;
 /// Factorises the symmetric matrix given by 0-based triplets (either
 /// triangle, duplicates summed) with pivot threshold `u` and returns the
 /// factor with its inertia; a convenience for tests and tools.
-pub fn factorize_triplets(n: usize, rows: &[usize], cols: &[usize], values: &[f64], u: f64) -> Factor {
+pub fn factorize_triplets(
+    n: usize,
+    rows: &[usize],
+    cols: &[usize],
+    values: &[f64],
+    u: f64,
+) -> Factor {
     let irn: Vec<i32> = rows.iter().map(|&i| i as i32 + 1).collect();
     let icn: Vec<i32> = cols.iter().map(|&j| j as i32 + 1).collect();
     let t = Triplets::new(n, &irn, &icn);

@@ -45,7 +45,11 @@ pub fn init(icntl: &mut [i32], cntl: &mut [f64]) {
 }
 
 fn tests(cntl: &[f64]) -> PivotTests {
-    let u = if cntl[0].is_nan() { 0.1 } else { cntl[0].clamp(0.0, 0.5) };
+    let u = if cntl[0].is_nan() {
+        0.1
+    } else {
+        cntl[0].clamp(0.0, 0.5)
+    };
     PivotTests {
         u,
         absolute: cntl[2].max(0.0),
@@ -145,14 +149,13 @@ pub fn analyse(
     info[5] = liw;
     info[6] = lnz as i32 + n as i32;
     info[7] = liw;
-    let ops = s
-        .lp
-        .windows(2)
-        .map(|w| {
-            let c = (w[1] - w[0]) as f64;
-            c * (c + 3.0) / 2.0
-        })
-        .sum();
+    let ops =
+        s.lp.windows(2)
+            .map(|w| {
+                let c = (w[1] - w[0]) as f64;
+                c * (c + 3.0) / 2.0
+            })
+            .sum();
     Analysis {
         nsteps: n as i32,
         ops,

@@ -101,9 +101,5 @@ pub unsafe extern "C" fn ma27cd_(
     cntl: *const f64,
 ) {
     // SAFETY: forwarded unchanged; the caller upholds ffi::ma27cd's contract.
-    unsafe {
-        ffi::ma27cd(
-            n, a, la, iw, liw, w, maxfrt, rhs, iw1, nsteps, icntl, cntl,
-        )
-    }
+    unsafe { ffi::ma27cd(n, a, la, iw, liw, w, maxfrt, rhs, iw1, nsteps, icntl, cntl) }
 }
