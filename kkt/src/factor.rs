@@ -36,6 +36,11 @@ pub struct Factor {
     pub scale: Vec<f64>,
 }
 
+/// A pivot whose diagonal is below this fraction of its row's largest
+/// entry (after equilibration) is moved behind its first neighbour before
+/// the factorisation.
+pub const DEFER_RATIO: f64 = 1e-6;
+
 /// The largest number of delays tried before the matrix is declared
 /// rank deficient.
 pub fn delay_budget(n: usize) -> usize {
@@ -47,6 +52,8 @@ pub fn delay_budget(n: usize) -> usize {
 pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTests) -> Factor {
     let scale = scaling::equilibrate(t, values);
     let scaled = scaling::scaled(t, values, &scale);
+    let mut order = order;
+    ordering::defer_small_diagonals(t, &scaled, &mut order, DEFER_RATIO);
     let mut f = factorize_unscaled(t, &scaled, order, tests);
     f.scale = scale;
     f

@@ -141,7 +141,7 @@ fn run(b: &UpperCsc, s: &Symbolic, tests: PivotTests, skip: bool) -> Result<Nume
                 y[li[p]] -= lx[p] * yi;
             }
             let lki = yi / d[i];
-            if !skip && !(lki.abs() <= bound) {
+            if !skip && (lki.abs() > bound || lki.is_nan()) {
                 return Err(Breakdown::Growth { pivot: i, row: k });
             }
             dk -= lki * yi;
@@ -150,7 +150,7 @@ fn run(b: &UpperCsc, s: &Symbolic, tests: PivotTests, skip: bool) -> Result<Nume
             fill[i] += 1;
         }
         let tiny = tests.absolute.max(tests.relative * b.row_max[k]);
-        if !(dk.abs() > tiny) {
+        if dk.abs() <= tiny || dk.is_nan() {
             if !skip {
                 return Err(Breakdown::ZeroPivot(k));
             }
@@ -204,8 +204,8 @@ pub fn solve(lp: &[usize], li: &[usize], lx: &[f64], d: &[f64], x: &mut [f64]) {
             x[li[p]] -= lx[p] * xj;
         }
     }
-    for j in 0..n {
-        x[j] /= d[j];
+    for (xj, dj) in x.iter_mut().zip(d) {
+        *xj /= dj;
     }
     for j in (0..n).rev() {
         let mut xj = x[j];

@@ -45,3 +45,37 @@ pub fn delay(order: &mut [usize], from: usize, to: usize) {
     debug_assert!(from < to && to < order.len());
     order[from..=to].rotate_left(1);
 }
+
+/// Moves each pivot with a (relatively) small diagonal, `|a_ii| <= ratio *
+/// max_j |a_ij|`, that comes before all of its neighbours to just after
+/// the first of them: a zero (2,2) block entry of a KKT matrix then meets
+/// the Schur complement `-sum_j a_ij^2 / d_j` of an eliminated neighbour
+/// instead of a zero. One pass over the entries; the other pivots keep
+/// their relative order.
+pub fn defer_small_diagonals(t: &Triplets, values: &[f64], order: &mut [usize], ratio: f64) {
+    let n = t.n;
+    let pos = inverse(order);
+    let mut diag = vec![0.0f64; n];
+    let mut row_max = vec![0.0f64; n];
+    let mut first = vec![usize::MAX; n];
+    for (e, &a) in t.entries.iter().zip(values) {
+        let Some((i, j)) = *e else { continue };
+        if i == j {
+            diag[i] += a;
+        } else if a != 0.0 {
+            first[i] = first[i].min(pos[j]);
+            first[j] = first[j].min(pos[i]);
+        }
+        row_max[i] = row_max[i].max(a.abs());
+        row_max[j] = row_max[j].max(a.abs());
+    }
+    let key = |i: usize| {
+        let small = diag[i].abs() <= ratio * row_max[i];
+        if small && first[i] != usize::MAX && first[i] > pos[i] {
+            2 * first[i] + 1
+        } else {
+            2 * pos[i]
+        }
+    };
+    order.sort_by_key(|&i| (key(i), pos[i]));
+}

@@ -91,9 +91,8 @@ impl Stored<'_> {
     /// `w = P S rhs`, `w = L^{-T} D^{-1} L^{-1} w`, `rhs = S P^T w`.
     pub fn solve(&self, rhs: &mut [f64], w: &mut [f64]) {
         let n = self.d.len();
-        for k in 0..n {
-            let i = self.order[k] as usize;
-            w[k] = rhs[i] * self.scale[i];
+        for (wk, &i) in w.iter_mut().zip(self.order) {
+            *wk = rhs[i as usize] * self.scale[i as usize];
         }
         for j in 0..n {
             let wj = w[j];
@@ -101,8 +100,8 @@ impl Stored<'_> {
                 w[self.li[p] as usize] -= self.lx[p] * wj;
             }
         }
-        for j in 0..n {
-            w[j] /= self.d[j];
+        for (wj, dj) in w.iter_mut().zip(self.d) {
+            *wj /= dj;
         }
         for j in (0..n).rev() {
             let mut wj = w[j];
@@ -111,9 +110,8 @@ impl Stored<'_> {
             }
             w[j] = wj;
         }
-        for k in 0..n {
-            let i = self.order[k] as usize;
-            rhs[i] = w[k] * self.scale[i];
+        for (wk, &i) in w.iter().zip(self.order) {
+            rhs[i as usize] = wk * self.scale[i as usize];
         }
     }
 }
