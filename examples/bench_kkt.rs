@@ -3,8 +3,9 @@
 //! five-finger hand, one start from the default guess, for each N. Prints
 //! status, iterations, objective and wall time of both and the time ratio.
 //!
-//! Run: `cargo run --release --example bench_kkt -- [--n 50 100 ...] [--repeat R]`
-//! (default N = 50 100 200 400 800, best of R = 1 runs each).
+//! Run: `cargo run --release --example bench_kkt -- [--n 50 100 ...] [--repeat R]
+//! [--hand-max N]` (default N = 50 100 200 400 800, best of R = 1 runs each, the hand
+//! at every N up to `--hand-max`, default 800).
 use dmocc::ipopt::Settings;
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
@@ -12,9 +13,10 @@ use dmocc::ocp::solve::{solve_from, OcpSolution, SolveOptions};
 use dmocc::ocp::{OptimalControlProblem, PAPER_CRITERIA};
 use std::path::Path;
 
-fn args() -> (Vec<usize>, usize) {
+fn args() -> (Vec<usize>, usize, usize) {
     let mut ns = Vec::new();
     let mut repeat = 1;
+    let mut hand_max = 800;
     let mut it = std::env::args().skip(1);
     let mut in_n = false;
     while let Some(a) = it.next() {
@@ -24,6 +26,10 @@ fn args() -> (Vec<usize>, usize) {
                 in_n = false;
                 repeat = it.next().and_then(|r| r.parse().ok()).unwrap_or(1);
             }
+            "--hand-max" => {
+                in_n = false;
+                hand_max = it.next().and_then(|r| r.parse().ok()).unwrap_or(800);
+            }
             s if in_n => ns.extend(s.parse::<usize>().ok()),
             _ => {}
         }
@@ -31,7 +37,7 @@ fn args() -> (Vec<usize>, usize) {
     if ns.is_empty() {
         ns = vec![50, 100, 200, 400, 800];
     }
-    (ns, repeat.max(1))
+    (ns, repeat.max(1), hand_max)
 }
 
 fn best_of(problem: &OptimalControlProblem, settings: &Settings, repeat: usize) -> OcpSolution {
@@ -50,7 +56,7 @@ fn best_of(problem: &OptimalControlProblem, settings: &Settings, repeat: usize) 
 }
 
 fn main() {
-    let (ns, repeat) = args();
+    let (ns, repeat, hand_max) = args();
     let mumps = SolveOptions::default().settings;
     let ours = Settings {
         linear_solver: Some("dmocc".into()),
@@ -80,9 +86,11 @@ fn main() {
                 )
             })
             .collect();
-        let mut p = hand.problem.clone();
-        p.intervals = n;
-        cases.push(("five_finger_hand".into(), p));
+        if n <= hand_max {
+            let mut p = hand.problem.clone();
+            p.intervals = n;
+            cases.push(("five_finger_hand".into(), p));
+        }
         for (name, problem) in &cases {
             let a = best_of(problem, &mumps, repeat);
             let b = best_of(problem, &ours, repeat);
