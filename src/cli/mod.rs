@@ -113,6 +113,10 @@ pub struct Overrides {
     /// Do not show progress.
     #[arg(long, short)]
     quiet: bool,
+    /// Ipopt's linear solver: mumps (default) or dmocc (dmocc's own KKT
+    /// solver); overrides solver.linear_solver.
+    #[arg(long, value_name = "SOLVER")]
+    linear_solver: Option<String>,
 }
 
 /// `--intervals N`: 4 <= N <= 1000000 (else a bad command line, exit 2).
