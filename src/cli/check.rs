@@ -25,6 +25,7 @@ pub fn run(a: CheckArgs) -> u8 {
         intervals: a.intervals,
         starts: None,
         quiet: true,
+        linear_solver: None,
     };
     let s = match load(&a.scenario, None, &overrides) {
         Ok(s) => s,

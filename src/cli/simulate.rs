@@ -128,6 +128,7 @@ pub fn run(a: SimulateArgs) -> u8 {
         intervals: None,
         starts: None,
         quiet: true,
+        linear_solver: None,
     };
     let mut s = match load(&a.scenario, None, &quiet) {
         Ok(s) => s,

@@ -125,12 +125,13 @@ pub fn solve_muscle_driven(
         Some((it, s)) => (it.clone(), s.clone()),
         None => default_start(problem),
     };
-    let mut nlp = MuscleDrivenNlp::new(problem.clone(), &it0, &s0)?;
+    // Ipopt sees the scaled NLP (every tolerance relative to the problem's scales).
+    let mut scaled = crate::ipopt::Scaled::new(MuscleDrivenNlp::new(problem.clone(), &it0, &s0)?);
     let (status, x, iterations, seconds, history, times, error) =
-        match Solver::new(settings.clone()).solve_with_callback(&mut nlp, |r| progress(r)) {
+        match Solver::new(settings.clone()).solve_with_callback(&mut scaled, |r| progress(r)) {
             Ok(sol) => (
                 sol.status,
-                sol.x,
+                scaled.unscale(&sol.x),
                 sol.iterations,
                 sol.wall_time.as_secs_f64(),
                 sol.history,
@@ -142,7 +143,7 @@ pub fn solve_muscle_driven(
                 | crate::ipopt::Error::NonFiniteValue { .. }),
             ) => (
                 Status::InvalidNumberDetected,
-                nlp.start().to_vec(),
+                scaled.inner.start().to_vec(),
                 0,
                 0.0,
                 Vec::new(),
@@ -151,6 +152,7 @@ pub fn solve_muscle_driven(
             ),
             Err(e) => return Err(e.into()),
         };
+    let nlp = scaled.inner;
     let trajectory = nlp.iterate(&x);
     let state = nlp.muscle_state(&x);
     let mut objective = nlp.muscle_objective(&x);
@@ -164,6 +166,7 @@ pub fn solve_muscle_driven(
     let residuals = residual_summary(&nlp, &x);
     let midpoints = midpoint_states(problem, &trajectory, &state);
     let success = status.is_success();
+    let trajectory_for_quality = trajectory.clone();
     Ok(MuscleSolution {
         solution: OcpSolution {
             criterion: problem.criterion_name(),
@@ -183,6 +186,13 @@ pub fn solve_muscle_driven(
                 interrupted: status == Status::UserRequestedStop,
             },
             error,
+            quality: crate::ocp::quality::assess(
+                &problem.base,
+                &trajectory_for_quality,
+                crate::ocp::quality::Forcing::JointTorques,
+                &Default::default(),
+            ),
+            scale_check: Default::default(),
         },
         state,
         midpoints,
