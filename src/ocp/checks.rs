@@ -43,6 +43,12 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
             "initial_momentum" => r.initial_momentum = amax,
             "final_momentum" => r.final_momentum = amax,
             "path" => {}
+            "target_bound" => {
+                // The orientation's trace row: its violation adds to the target residual.
+                let lower = super::problem::ORIENTATION_TRACE_LOWER;
+                let v = rows.iter().fold(0.0f64, |a, t| a.max(lower - t));
+                r.target = r.target.hypot(v.max(0.0));
+            }
             _ => r.target = rows.iter().map(|v| v * v).sum::<f64>().sqrt(),
         }
     }

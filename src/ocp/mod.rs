@@ -9,6 +9,7 @@ pub mod criteria;
 pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
+pub mod lifted_jerk;
 pub mod problem;
 pub mod redundant;
 pub mod solve;

@@ -22,7 +22,10 @@ pub enum Target {
     /// object: one fingertip per finger).
     Points(Vec<(BodyPoint, Vector3<f64>)>),
     /// Body `body`'s geometry frame must end at the rotation `rotation` (world frame):
-    /// the three rows 1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0, linear in q_N.
+    /// the three rows 1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0 and the inequality
+    /// tr(R_t^T R(q_N)) >= 1, all linear in q_N. The three rows alone also vanish at every
+    /// rotation by pi from the target (R_t^T R symmetric); the inequality, 1 + 2 cos(angle)
+    /// >= 1, excludes those and is inactive at the target (where the trace is 3).
     Orientation {
         /// The body.
         body: usize,
@@ -57,6 +60,28 @@ pub fn orientation_rows(
     }
     c
 }
+
+/// The row c (length n) with c . q = tr(R_t^T R(q)) = 1 + 2 cos(angle between R(q) and
+/// R_t), R(q) = [d_1 d_2 d_3] A^T the geometry rotation of `body` (linear in its
+/// directors): the orientation target's inequality row, c . q >= 1.
+pub fn orientation_trace_row(
+    system: &crate::mechanics::MultibodySystem,
+    body: usize,
+    rotation: &nalgebra::Matrix3<f64>,
+) -> nalgebra::DVector<f64> {
+    let mut c = nalgebra::DVector::zeros(system.coordinates());
+    let a = system.bodies()[body].principal_axes;
+    for col in 0..9 {
+        let (director, i) = (col / 3, col % 3);
+        // tr(R_t^T R) = sum_{i j} (R_t)_{i j} R_{i j}, dR_{i j}/d(d_director)_i = A_{j director}.
+        c[12 * body + 3 + col] = (0..3).map(|j| rotation[(i, j)] * a[(j, director)]).sum();
+    }
+    c
+}
+
+/// The lower bound of the orientation target's trace row: tr(R_t^T R) >= 1 keeps the final
+/// orientation within 90 deg of the target, away from the spurious roots at 180 deg.
+pub const ORIENTATION_TRACE_LOWER: f64 = 1.0;
 
 impl Target {
     /// Every (point, position) of a point target, in order (empty otherwise).

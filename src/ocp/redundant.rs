@@ -8,7 +8,9 @@
 //!    P^T(q_n) \[D2 L_d(q_{n-1}, q_n) + D1 L_d(q_n, q_{n+1})\] + dt/2 (tau_{n-1} + tau_n) = 0,
 //!    n = 1..N-1, then the boundary momenta pi_0 and pi_N (the same forms as the reduced
 //!    transcription with P(q) in place of DF(u));
-//! 3. the target point's moving components;
+//! 3. the target point's moving components, or a body orientation: the three rows
+//!    1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0 and the row tr(R_t^T R(q_N)) >= 1 (which
+//!    excludes the spurious roots at pi from the target), all linear in q_N;
 //! 4. the bounded revolute joint angles theta_j(q_n) in \[lower, upper\], n = 1..N, with
 //!    theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c) from the directors.
 //!
@@ -69,7 +71,8 @@ pub struct RedundantTranscription {
     q0: Vec<f64>,
     dynamics_rows: Vec<DynamicsRows>,
     target: Option<(BodyPoint, Vector3<f64>, Vec<usize>, usize)>,
-    /// Orientation target rows C q_N = 0 and their first row.
+    /// Orientation target rows (4 x n: C q_N = 0, then the trace row c . q_N >= 1) and
+    /// their first row.
     orientation: Option<(DMatrix<f64>, usize)>,
     angle_rows: Vec<AngleRow>,
     constraint_count: usize,
@@ -178,11 +181,12 @@ impl RedundantTranscription {
         let orientation = match &problem.target {
             Target::Orientation { body, rotation } => {
                 let first = row;
-                row += 3;
-                Some((
-                    super::problem::orientation_rows(system, *body, rotation),
-                    first,
-                ))
+                row += 4;
+                let vee = super::problem::orientation_rows(system, *body, rotation);
+                let trace = super::problem::orientation_trace_row(system, *body, rotation);
+                let mut rows = vee.insert_row(3, 0.0);
+                rows.row_mut(3).copy_from(&trace.transpose());
+                Some((rows, first))
             }
             _ => None,
         };
@@ -356,8 +360,10 @@ impl RedundantTranscription {
             }
         }
         let mut target = Vec::new();
-        if let Some((rows, first)) = &self.orientation {
-            target.extend_from_slice(&g[*first..first + rows.nrows()]);
+        if let Some((_, first)) = &self.orientation {
+            target.extend_from_slice(&g[*first..first + 3]);
+            // The trace row's violation (1 - tr(R_t^T R) when below 1).
+            target.push((super::problem::ORIENTATION_TRACE_LOWER - g[first + 3]).max(0.0));
         }
         if let Some((_, _, comps, first)) = &self.target {
             target.extend_from_slice(&g[*first..first + comps.len()]);
@@ -399,7 +405,7 @@ impl RedundantTranscription {
         }
         if let Some((rows, first)) = &self.orientation {
             let v = rows * &it.nodes[self.problem.intervals].q;
-            for r in 0..3 {
+            for r in 0..rows.nrows() {
                 g[first + r] = v[r];
             }
         }
@@ -515,7 +521,7 @@ impl RedundantTranscription {
         }
         let n = self.problem.intervals;
         if let Some((rows, first)) = &self.orientation {
-            for r in 0..3 {
+            for r in 0..rows.nrows() {
                 for a in 0..nq {
                     emit(first + r, self.q_index(n, a), rows[(r, a)]);
                 }
@@ -756,6 +762,10 @@ impl Problem for RedundantTranscription {
         for ar in &self.angle_rows {
             g_l[ar.row] = ar.bounds.0;
             g_u[ar.row] = ar.bounds.1;
+        }
+        if let Some((_, first)) = &self.orientation {
+            g_l[first + 3] = super::problem::ORIENTATION_TRACE_LOWER;
+            g_u[first + 3] = f64::INFINITY;
         }
     }
 

@@ -180,7 +180,20 @@ pub fn solve_from_with(
     kind: TranscriptionKind,
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<OcpSolution, SolveError> {
+    let lift = !super::lifted_jerk::split_rest_jerk(&problem.criterion)
+        .0
+        .is_empty();
     let (run, mut trajectory) = match kind {
+        // min_jerk: its third differences lifted into variables (see `lifted_jerk`).
+        TranscriptionKind::Reduced if lift => {
+            let mut nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), start)?;
+            let run = run_ipopt(&mut nlp, settings, progress)?;
+            let it = match &run.x {
+                Some(x) => nlp.iterate(x),
+                None => start.clone(),
+            };
+            (run, it)
+        }
         TranscriptionKind::Reduced => {
             let mut nlp = Transcription::new(problem.clone(), start)?;
             let run = run_ipopt(&mut nlp, settings, progress)?;

@@ -7,7 +7,8 @@
 //! 3. the right momentum at t_N, pi_N = given (d rows), when given;
 //! 4. the final condition: body points x(u_N) = targets (the components that depend on
 //!    u; a structurally zero component is checked once and never handed to Ipopt), a body
-//!    orientation (three rows linear in q_N), or u_N = given;
+//!    orientation (three rows linear in q_N, then the inequality tr(R_t^T R(q_N)) >= 1
+//!    that excludes the rotations by pi from the target), or u_N = given;
 //! 5. the workspace constraints lower <= a . x(u_n) at n = 1..N (inequalities).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
@@ -64,9 +65,11 @@ enum FinalRows {
         u: Vec<f64>,
         first_row: usize,
     },
-    /// Rows C q_N = 0 (a body orientation).
+    /// Rows C q_N = 0 (a body orientation), then the row c . q_N >= 1 (its trace) at
+    /// `first_row + rows.nrows()`.
     Linear {
         rows: DMatrix<f64>,
+        trace: DVector<f64>,
         first_row: usize,
     },
 }
@@ -168,9 +171,10 @@ impl Transcription {
             Target::Orientation { body, rotation } => {
                 let f = FinalRows::Linear {
                     rows: super::problem::orientation_rows(&problem.system, *body, rotation),
+                    trace: super::problem::orientation_trace_row(&problem.system, *body, rotation),
                     first_row: row,
                 };
-                row += 3;
+                row += 4;
                 f
             }
             Target::Point { .. } | Target::Points(_) => {
@@ -391,11 +395,17 @@ impl Transcription {
         }
         match &self.final_rows {
             FinalRows::None => {}
-            FinalRows::Linear { rows, first_row } => {
-                let v = rows * &it.nodes[self.layout.intervals].q;
+            FinalRows::Linear {
+                rows,
+                trace,
+                first_row,
+            } => {
+                let q = &it.nodes[self.layout.intervals].q;
+                let v = rows * q;
                 for (r, x) in v.iter().enumerate() {
                     g[first_row + r] = *x;
                 }
+                g[first_row + rows.nrows()] = trace.dot(q);
             }
             FinalRows::Configuration { u, first_row } => {
                 for i in 0..u.len() {
@@ -456,7 +466,12 @@ impl Transcription {
         match &self.final_rows {
             FinalRows::None => {}
             FinalRows::Configuration { first_row, .. } => out.push((*first_row, d, "target")),
-            FinalRows::Linear { rows, first_row } => out.push((*first_row, rows.nrows(), "target")),
+            FinalRows::Linear {
+                rows, first_row, ..
+            } => {
+                out.push((*first_row, rows.nrows(), "target"));
+                out.push((first_row + rows.nrows(), 1, "target_bound"));
+            }
             FinalRows::Points { targets, first_row } => out.push((
                 *first_row,
                 targets.iter().map(|t| t.components.len()).sum(),
@@ -508,12 +523,20 @@ impl Transcription {
         }
         match &self.final_rows {
             FinalRows::None => {}
-            FinalRows::Linear { rows, first_row } => {
+            FinalRows::Linear {
+                rows,
+                trace,
+                first_row,
+            } => {
                 let jac = rows * &it.nodes[n].jacobian;
                 for r in 0..jac.nrows() {
                     for j in 0..jac.ncols() {
                         emit(first_row + r, Var::U(n, j), jac[(r, j)]);
                     }
+                }
+                let jt = it.nodes[n].jacobian.tr_mul(trace);
+                for (j, v) in jt.iter().enumerate() {
+                    emit(first_row + rows.nrows(), Var::U(n, j), *v);
                 }
             }
             FinalRows::Configuration { u, first_row } => {
@@ -573,10 +596,16 @@ impl Transcription {
                 add_u_block(sink, n1, n2, &block, 1.0);
             }
         }
-        if let FinalRows::Linear { rows, first_row } = &self.final_rows {
+        if let FinalRows::Linear {
+            rows,
+            trace,
+            first_row,
+        } = &self.final_rows
+        {
             let n = self.layout.intervals;
             let lam = DVector::from_column_slice(&lambda[*first_row..first_row + rows.nrows()]);
-            let block = it.nodes[n].hessian_contracted(&rows.tr_mul(&lam));
+            let w = rows.tr_mul(&lam) + trace * lambda[first_row + rows.nrows()];
+            let block = it.nodes[n].hessian_contracted(&w);
             add_u_block(sink, n, n, &block, 1.0);
         }
         if let FinalRows::Points { targets, .. } = &self.final_rows {
@@ -725,6 +754,13 @@ impl Problem for Transcription {
             let pc = &self.problem.path_constraints[pr.constraint];
             g_l[pr.row] = pc.lower;
             g_u[pr.row] = pc.upper;
+        }
+        if let FinalRows::Linear {
+            rows, first_row, ..
+        } = &self.final_rows
+        {
+            g_l[first_row + rows.nrows()] = super::problem::ORIENTATION_TRACE_LOWER;
+            g_u[first_row + rows.nrows()] = f64::INFINITY;
         }
     }
 

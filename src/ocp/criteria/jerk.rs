@@ -84,8 +84,9 @@ impl Signal for JointAngles {
 }
 
 /// The third differences: for each j_n, its (node, coefficient) list, nodes clamped to
-/// 0..N (rest nodes) and coefficients of equal nodes merged.
-fn stencils(intervals: usize, dt: f64, rest_nodes: bool) -> Vec<Vec<(usize, f64)>> {
+/// 0..N (rest nodes) and coefficients of equal nodes merged (j_n = sum_m c_m x_m with
+/// c = (-1, 3, -3, 1)/dt^3 before merging).
+pub fn stencils(intervals: usize, dt: f64, rest_nodes: bool) -> Vec<Vec<(usize, f64)>> {
     let n = intervals as isize;
     let range = if rest_nodes { -2..n } else { 0..n - 2 };
     let c = [-1.0, 3.0, -3.0, 1.0];
@@ -164,6 +165,9 @@ fn hessian(signal: &dyn Signal, it: &Iterate, rest: bool, sink: &mut dyn Hessian
 }
 
 impl CostTerm for MinJerk {
+    fn rest_jerk_point(&self) -> Option<&BodyPoint> {
+        self.rest_nodes.then_some(&self.point)
+    }
     fn name(&self) -> String {
         if self.rest_nodes {
             "min_jerk".into()

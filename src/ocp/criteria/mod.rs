@@ -10,7 +10,7 @@ mod kinetic_energy;
 mod torque_change;
 
 pub use effort::MinEffort;
-pub use jerk::{point_jerks, MinAngularJerk, MinJerk};
+pub use jerk::{point_jerks, stencils as jerk_stencils, MinAngularJerk, MinJerk};
 pub use kinetic_energy::MinKineticEnergy;
 pub use torque_change::MinTorqueChange;
 
@@ -39,6 +39,11 @@ pub trait CostTerm: Debug + Send + Sync {
     fn gradient(&self, ctx: &Context, it: &Iterate, sink: &mut dyn GradientSink);
     /// Adds d^2 J/dvar dvar' to the sink (see [`HessianSink`] for the convention).
     fn hessian(&self, ctx: &Context, it: &Iterate, sink: &mut dyn HessianSink);
+    /// The body point of a rest-node jerk term (`min_jerk`), which the solver lifts (see
+    /// [`crate::ocp::lifted_jerk`]); None for every other term.
+    fn rest_jerk_point(&self) -> Option<&BodyPoint> {
+        None
+    }
 }
 
 /// A weighted sum of cost terms, sum_i w_i J_i.
