@@ -3,6 +3,11 @@
 //! callbacks (measured in-process), the heap allocations our callbacks make, and the
 //! fitted exponent of time per iteration against N (least squares in log-log).
 //!
+//! For min_jerk (solved in the lifted form, `dmocc::ocp::lifted_jerk`) it also prints the
+//! rest-node check J_N (1 + 2/N)^5 against the continuous optimum 720 D^2 / T^5 of a
+//! straight rest-to-rest tip path of length D (the N + 2 third differences make the
+//! discrete optimum that of a movement of duration (N + 2) dt).
+//!
 //! Run: `cargo run --release --example bench_solves -- [--n 50 100 ...] [--criteria a,b]`
 //! (default N = 50 100 200 400 800, the four criteria of the paper).
 use dmocc::ipopt::Problem;
@@ -97,6 +102,18 @@ fn callback_allocations(problem: &OptimalControlProblem, x_b: &[f64]) -> [usize;
     out
 }
 
+/// (J_N (1 + 2/N)^5, 720 D^2 / T^5) with D the distance from the tip's start to its target.
+fn jerk_formula(problem: &OptimalControlProblem, n: usize, objective: f64) -> (f64, f64) {
+    let tip = dmocc::ocp::index_finger::finger_tip_point();
+    let x0 = tip.position(&problem.system.configuration_of(&problem.initial.u));
+    let target = nalgebra::Vector3::from(dmocc::ocp::index_finger::FINGER_TARGET);
+    let d = (target - x0).norm();
+    (
+        objective * (1.0 + 2.0 / n as f64).powi(5),
+        720.0 * d * d / problem.duration.powi(5),
+    )
+}
+
 fn main() {
     let mut ns: Vec<usize> = Vec::new();
     let mut criteria: Vec<String> = PAPER_CRITERIA.iter().map(|s| s.to_string()).collect();
@@ -130,6 +147,7 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut fits = Vec::new();
+    let mut jerk_checks = Vec::new();
     for name in &criteria {
         let mut points = Vec::new();
         for &n in &ns {
@@ -144,6 +162,9 @@ fn main() {
             let cb = t.total().as_secs_f64();
             let per_iter = sol.solve_seconds / sol.iterations.max(1) as f64;
             points.push((n as f64, per_iter));
+            if name == "min_jerk" {
+                jerk_checks.push((n, sol.status, sol.objective, jerk_formula(&problem, n, sol.objective)));
+            }
             println!(
                 "| {name} | {n} | {} | {:.8e} | {} | {:.3} | {:.2} | {:.3} | {:.1} % | {}/{}/{}/{}/{} | {:?} | {:.0} |",
                 sol.status,
@@ -164,6 +185,17 @@ fn main() {
         }
         if points.len() >= 2 {
             fits.push((name.clone(), loglog_slope(&points)));
+        }
+    }
+    if !jerk_checks.is_empty() {
+        println!();
+        println!("| N | status | J_N | J_N (1 + 2/N)^5 | 720 D^2/T^5 | relative difference |");
+        println!("|---|---|---|---|---|---|");
+        for (n, status, j, (scaled, continuous)) in &jerk_checks {
+            println!(
+                "| {n} | {status} | {j:.9e} | {scaled:.9} | {continuous:.9} | {:+.2e} |",
+                scaled / continuous - 1.0
+            );
         }
     }
     println!();

@@ -131,12 +131,14 @@ pub struct OptimalControlProblem {
     pub torque_bounds: Vec<(f64, f64)>,
     /// What to minimise.
     pub criterion: Criterion,
-    /// Workspace constraints on body points at every node n = 1..N.
+    /// Workspace constraints on body points at every node n = 1..N, and at n = 0 when
+    /// u_0 is free; a fixed u_0 must satisfy them itself ([`OptimalControlProblem::validate`]
+    /// refuses one that does not).
     pub path_constraints: Vec<PathConstraint>,
 }
 
 /// A workspace constraint lower <= a . x(u_n) <= upper on a body point x at every node
-/// n = 1..N: a half-space (a point above a table: a = e_z, lower = table height) or,
+/// n = 1..N (and n = 0 when u_0 is free; a fixed u_0 must satisfy it): a half-space (a point above a table: a = e_z, lower = table height) or,
 /// three at a time, a box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathConstraint {
@@ -149,6 +151,9 @@ pub struct PathConstraint {
     /// Upper bound of a . x \[m\] (may be +inf).
     pub upper: f64,
 }
+
+/// How far \[m\] a fixed u_0 may lie outside a path constraint (rounding).
+pub const PATH_TOLERANCE: f64 = 1e-12;
 
 /// Why a problem is not well formed.
 #[derive(Debug, Error, PartialEq)]
@@ -177,6 +182,25 @@ impl OptimalControlProblem {
     /// Degrees of freedom d.
     pub fn dofs(&self) -> usize {
         self.system.dofs()
+    }
+
+    /// The first path constraint that a fixed u_0 violates, as a message (None when u_0 is
+    /// free, which puts the rows at n = 0 too, or when every constraint holds at u_0 to
+    /// [`PATH_TOLERANCE`]).
+    pub fn initial_path_violation(&self) -> Option<String> {
+        if self.initial.free || self.path_constraints.is_empty() {
+            return None;
+        }
+        let q0 = self.system.configuration_of(&self.initial.u);
+        self.path_constraints.iter().enumerate().find_map(|(i, c)| {
+            let v = c.direction.dot(&c.point.position(&q0));
+            (v < c.lower - PATH_TOLERANCE || v > c.upper + PATH_TOLERANCE).then(|| {
+                format!(
+                    "path constraint {i}: the fixed initial posture violates it: a . x(u_0) = {v} m, outside [{}, {}] m (the rows hold at n = 1..N; a fixed u_0 must satisfy them itself)",
+                    c.lower, c.upper
+                )
+            })
+        })
     }
 
     /// Checks dimensions and ranges.
@@ -243,6 +267,9 @@ impl OptimalControlProblem {
                     "path constraint {i}: needs a finite nonzero direction and lower <= upper"
                 )));
             }
+        }
+        if let Some(e) = self.initial_path_violation() {
+            return Err(ProblemError::Invalid(e));
         }
         if self.criterion.terms.is_empty() {
             return Err(ProblemError::Invalid("the criterion has no terms".into()));

@@ -14,6 +14,8 @@
 //! 4. the bounded revolute joint angles theta_j(q_n) in \[lower, upper\], n = 1..N, with
 //!    theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c) from the directors.
 //!
+//! Path constraints are refused (use the reduced transcription).
+//!
 //! It serves systems whose absolute joint angles are unavailable or singular. g(q) and
 //! P(q) are quadratic polynomials in q (every entry a product of two linear functions of
 //! the directors), so their second derivatives are constant: they are computed once, by
@@ -120,6 +122,12 @@ impl RedundantTranscription {
                     term.name()
                 )));
             }
+        }
+        if !problem.path_constraints.is_empty() {
+            return Err(ProblemError::Invalid(
+                "the redundant transcription takes no path constraints (use the reduced one)"
+                    .into(),
+            ));
         }
         if problem.system.springs().is_some() || problem.initial.free {
             return Err(ProblemError::Invalid(

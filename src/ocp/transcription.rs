@@ -9,7 +9,8 @@
 //!    u; a structurally zero component is checked once and never handed to Ipopt), a body
 //!    orientation (three rows linear in q_N, then the inequality tr(R_t^T R(q_N)) >= 1
 //!    that excludes the rotations by pi from the target), or u_N = given;
-//! 5. the workspace constraints lower <= a . x(u_n) at n = 1..N (inequalities).
+//! 5. the workspace constraints lower <= a . x(u_n) <= upper at n = 1..N, and at n = 0
+//!    when u_0 is free (a fixed u_0 is checked by [`OptimalControlProblem::validate`]).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -207,7 +208,7 @@ impl Transcription {
                 }
                 continue;
             }
-            for node in 1..=n {
+            for node in usize::from(!problem.initial.free)..=n {
                 path_rows.push(PathRow {
                     constraint: c,
                     node,

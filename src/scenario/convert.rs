@@ -718,7 +718,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
     };
     let criterion = criterion_from_spec(&ctx, &spec.criterion, point.as_ref())?;
     let mut path_constraints = Vec::new();
+    // The scenario entry each PathConstraint comes from (a box gives up to three).
+    let mut path_entry = Vec::new();
     for (i, c) in spec.path_constraints.iter().flatten().enumerate() {
+        path_entry.resize(path_constraints.len(), i.saturating_sub(1));
         let f = |s: &str| format!("path_constraints[{i}].{s}");
         let (k, p) = point_of(&f("body"), &f("point"), &Some(c.body.clone()), &c.point)?
             .expect("a body name is given");
@@ -789,6 +792,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             }
         }
     }
+    path_entry.resize(path_constraints.len(), spec.path_constraints.iter().flatten().count().saturating_sub(1));
     let options = solve_options(&ctx, &spec.solver)?;
     let problem = OptimalControlProblem {
         system,
@@ -806,6 +810,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         criterion,
         path_constraints,
     };
+    check_initial_path(&ctx, &problem, &path_entry)?;
     problem
         .validate()
         .map_err(|e| ctx.err("scenario", &e, "correct the field the message names"))?;
@@ -838,6 +843,37 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         point,
         spec,
     })
+}
+
+/// A fixed initial posture must satisfy every path constraint (the rows hold at n = 1..N,
+/// and at n = 0 only when u_0 is free): the error names the scenario entry.
+fn check_initial_path(
+    ctx: &Ctx,
+    problem: &OptimalControlProblem,
+    entry: &[usize],
+) -> Result<(), ScenarioError> {
+    if problem.initial.free {
+        return Ok(());
+    }
+    let q0 = problem.system.configuration_of(&problem.initial.u);
+    for (k, c) in problem.path_constraints.iter().enumerate() {
+        let v = c.direction.dot(&c.point.position(&q0));
+        let tol = crate::ocp::problem::PATH_TOLERANCE;
+        if v < c.lower - tol || v > c.upper + tol {
+            return Err(ctx.err(
+                format!("path_constraints[{}]", entry[k]),
+                format!(
+                    "the initial posture violates it: along {:?} the point is at {} m, outside [{}, {}] m (the constraint holds at every node n = 1..N; a fixed initial posture must satisfy it itself)",
+                    c.direction.as_slice(),
+                    num(v),
+                    num(c.lower),
+                    num(c.upper)
+                ),
+                "move the constraint, change the joints' `initial_deg`, or free the initial posture (`boundary.initial_free = true`, which applies the constraint at n = 0 too)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A number for a message: plain when moderate, in scientific notation when huge or tiny.
