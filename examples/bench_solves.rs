@@ -163,7 +163,12 @@ fn main() {
             let per_iter = sol.solve_seconds / sol.iterations.max(1) as f64;
             points.push((n as f64, per_iter));
             if name == "min_jerk" {
-                jerk_checks.push((n, sol.status, sol.objective, jerk_formula(&problem, n, sol.objective)));
+                jerk_checks.push((
+                    n,
+                    sol.status,
+                    sol.objective,
+                    jerk_formula(&problem, n, sol.objective),
+                ));
             }
             println!(
                 "| {name} | {n} | {} | {:.8e} | {} | {:.3} | {:.2} | {:.3} | {:.1} % | {}/{}/{}/{}/{} | {:?} | {:.0} |",

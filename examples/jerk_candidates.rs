@@ -92,7 +92,18 @@ fn main() {
             }
             let mut guess = default_guess(&p);
             let t = std::time::Instant::now();
-            let mut sol = solve_from(&p, &guess, &settings, &mut |_| true).unwrap();
+            let mut sol =
+                solve_from(&p, &guess, &settings, &mut |r| {
+                    if trace > 0 && r.iteration % trace == 0 {
+                        eprintln!(
+                        "  it {:4} f {:.6e} pr {:.1e} du {:.1e} mu {:.1e} reg {:.1e} a_pr {:.1e}{}",
+                        r.iteration, r.objective, r.inf_pr, r.inf_du, r.mu, r.regularization,
+                        r.alpha_pr, if r.restoration { " R" } else { "" }
+                    );
+                    }
+                    true
+                })
+                .unwrap();
             if let Some(mu) = polish {
                 println!("  stage 1: {} in {} iterations", sol.status, sol.iterations);
                 let first = sol.iterations;
@@ -109,20 +120,19 @@ fn main() {
                 system: &p.system,
                 dynamics: &dynamics,
             };
-            if trace > 0 {
-                for r in sol.history.iter().step_by(trace) {
-                    println!(
-                        "  it {:4} f {:.6e} pr {:.1e} du {:.1e} mu {:.1e} d {:.1e} reg {:.1e} a_du {:.1e} a_pr {:.1e} ls {}{}",
-                        r.iteration, r.objective, r.inf_pr, r.inf_du, r.mu, r.d_norm, r.regularization,
-                        r.alpha_du, r.alpha_pr, r.ls_trials, if r.restoration { " R" } else { "" }
-                    );
-                }
-            }
             let j = jerk.value(&ctx, &sol.trajectory);
             let scaled = j * (1.0 + 2.0 / n as f64).powi(5);
             let restoration = sol.history.iter().filter(|r| r.restoration).count();
-            let min_du = sol.history.iter().map(|r| r.inf_du).fold(f64::INFINITY, f64::min);
-            let reg = sol.history.iter().map(|r| r.regularization).fold(0.0, f64::max);
+            let min_du = sol
+                .history
+                .iter()
+                .map(|r| r.inf_du)
+                .fold(f64::INFINITY, f64::min);
+            let reg = sol
+                .history
+                .iter()
+                .map(|r| r.regularization)
+                .fold(0.0, f64::max);
             println!(
                 "| {c} | {n} | {} | {} | {restoration} | {scaled:.9} | {:+.2e} | {min_du:.1e} | {reg:.1e} |  ({:.1} s)",
                 sol.status,

@@ -74,7 +74,10 @@ fn lifted_jerk_has_the_direct_optimum_and_converges_at_tight_tolerance() {
     let mut tight = settings.clone();
     tight.tol = 1e-12;
     let t = solve_from(&p, &guess, &tight, &mut |_| true).unwrap();
-    println!("tol 1e-12: {} J = {:.12e} in {} iterations", t.status, t.objective, t.iterations);
+    println!(
+        "tol 1e-12: {} J = {:.12e} in {} iterations",
+        t.status, t.objective, t.iterations
+    );
     assert_eq!(t.status, Status::Succeeded);
     assert!((t.objective - jd).abs() < 1e-8 * jd);
     // The solution is a trajectory of the problem: DEL, momenta and target hold.

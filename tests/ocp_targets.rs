@@ -88,7 +88,11 @@ fn momentum_defect(p: &OptimalControlProblem, q: &[Vec<f64>], tau: &[Vec<f64>]) 
 #[test]
 fn the_rotation_log_handles_half_turns() {
     for deg in [0.0, 30.0, 90.0, 179.0, 179.9999, 180.0] {
-        for axis in [Vector3::z(), Vector3::new(0.2, 0.3, 1.0).normalize(), Vector3::new(-1.0, 0.5, 0.1).normalize()] {
+        for axis in [
+            Vector3::z(),
+            Vector3::new(0.2, 0.3, 1.0).normalize(),
+            Vector3::new(-1.0, 0.5, 0.1).normalize(),
+        ] {
             let r = axis_rotation::<f64>(&axis, f64::to_radians(deg));
             let theta = rotation_log_any(&r);
             let back = axis_rotation::<f64>(&theta, 1.0);
@@ -97,7 +101,10 @@ fn the_rotation_log_handles_half_turns() {
             } else {
                 back
             };
-            assert!((back - r).abs().max() < 1e-9, "{deg} deg about {axis:?}: {theta:?}");
+            assert!(
+                (back - r).abs().max() < 1e-9,
+                "{deg} deg about {axis:?}: {theta:?}"
+            );
         }
     }
 }
@@ -120,7 +127,9 @@ fn orientation_targets_from_0_to_180_deg_are_reached_in_both_transcriptions() {
         let tau: Vec<Vec<f64>> = (0..n)
             .map(|k| sol.x[n * nq + 6 * k..n * nq + 6 * k + 6].to_vec())
             .collect();
-        let err = (geometry_rotation(&p.system, &q[n], 0) - target).abs().max();
+        let err = (geometry_rotation(&p.system, &q[n], 0) - target)
+            .abs()
+            .max();
         let (lmax, defect) = momentum_defect(&p, &q, &tau);
         println!(
             "{deg:5.1} deg redundant: {} in {:3} iterations, J = {:.6e}, orientation error {err:.1e}, max |L| {lmax:.3e}, balance defect {defect:.1e}",
@@ -134,10 +143,18 @@ fn orientation_targets_from_0_to_180_deg_are_reached_in_both_transcriptions() {
             assert!(defect < 1e-11, "{deg} deg: {defect:e}");
         }
         // Reduced: rotation-vector coordinates of the free joint.
-        let red = solve_from_with(&p, &guess, &settings, TranscriptionKind::Reduced, &mut |_| true)
-            .unwrap();
+        let red = solve_from_with(
+            &p,
+            &guess,
+            &settings,
+            TranscriptionKind::Reduced,
+            &mut |_| true,
+        )
+        .unwrap();
         let q_end = p.system.configuration_of(red.trajectory.u.last().unwrap());
-        let err_r = (geometry_rotation(&p.system, &q_end, 0) - target).abs().max();
+        let err_r = (geometry_rotation(&p.system, &q_end, 0) - target)
+            .abs()
+            .max();
         println!(
             "{deg:5.1} deg reduced:   {} in {:3} iterations, J = {:.6e}, orientation error {err_r:.1e}",
             red.status, red.iterations, red.objective
@@ -158,7 +175,10 @@ fn a_target_straight_above_a_hanging_chain_is_reachable() {
     let s = dmocc::scenario::load(std::path::Path::new(REACH_UP)).unwrap();
     let p = &s.problem;
     let (posture, dist) = inverse_kinematics(p, &p.initial.u);
-    println!("posture {:?} deg, distance {dist:.2e} m", posture.iter().map(|v| v.to_degrees()).collect::<Vec<_>>());
+    println!(
+        "posture {:?} deg, distance {dist:.2e} m",
+        posture.iter().map(|v| v.to_degrees()).collect::<Vec<_>>()
+    );
     assert!(dist < 1e-12);
     // The hanging start itself is singular: J^T (x - x*) = 0 there.
     let (point, position) = p.target.points()[0];
@@ -188,9 +208,7 @@ fn spherical_shoulder() -> (OptimalControlProblem, BodyPoint, Vector3<f64>) {
     b.joint("shoulder", JointKind::Spherical, BASE, upper);
     b.joint(
         "elbow",
-        JointKind::Revolute {
-            axis: Vector3::x(),
-        },
+        JointKind::Revolute { axis: Vector3::x() },
         upper,
         lower,
     );
@@ -256,9 +274,14 @@ fn a_fixed_initial_posture_outside_a_path_constraint_is_refused() {
     // The same through a scenario file: the error names the file and the entry.
     let text = std::fs::read_to_string("scenarios/index_finger.toml").unwrap()
         + "\n[[path_constraints]]\nbody = \"distal\"\nnormal = [0.0, 0.0, 1.0]\noffset = 0.001\n";
-    let e = dmocc::scenario::parse(&text, "finger_above.toml").unwrap_err().to_string();
+    let e = dmocc::scenario::parse(&text, "finger_above.toml")
+        .unwrap_err()
+        .to_string();
     println!("{e}");
-    assert!(e.contains("finger_above.toml") && e.contains("path_constraints[0]"), "{e}");
+    assert!(
+        e.contains("finger_above.toml") && e.contains("path_constraints[0]"),
+        "{e}"
+    );
     assert!(e.contains("initial posture"), "{e}");
 }
 
@@ -278,7 +301,11 @@ fn a_free_initial_posture_keeps_the_path_constraint_at_node_0() {
         .iter()
         .map(|n| tip.position(n.q.as_slice()).z)
         .collect();
-    println!("tip z at n = 0: {:.3e} m, min over n {:.3e} m", z[0], z.iter().cloned().fold(f64::INFINITY, f64::min));
+    println!(
+        "tip z at n = 0: {:.3e} m, min over n {:.3e} m",
+        z[0],
+        z.iter().cloned().fold(f64::INFINITY, f64::min)
+    );
     assert!(z.iter().all(|&v| v >= 0.001 - 1e-9));
     let nlp = dmocc::ocp::Transcription::new(p.clone(), &sol.trajectory).unwrap();
     assert!(nlp.num_constraints() > 0);

@@ -22,7 +22,9 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
     clamp_to(problem, &mut u);
     match &problem.target {
         Target::None => (u, 0.0),
-        Target::Orientation { body, rotation } => (orientation_posture(problem, u, *body, rotation), 0.0),
+        Target::Orientation { body, rotation } => {
+            (orientation_posture(problem, u, *body, rotation), 0.0)
+        }
         Target::Configuration(target) => {
             let mut t = target.clone();
             clamp_to(problem, &mut t);
@@ -34,7 +36,10 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
                 return first;
             }
             let distance = |v: &[f64]| -> f64 {
-                v.iter().zip(&u).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()
+                v.iter()
+                    .zip(&u)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
             };
             let mut best = first;
             let mut best_reached: Option<(Vec<f64>, f64)> = None;

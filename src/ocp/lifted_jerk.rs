@@ -269,7 +269,10 @@ impl Problem for LiftedJerk {
 
     fn objective_gradient(&mut self, x: &[f64], new_x: bool, grad: &mut [f64]) -> bool {
         let n = self.nx_inner;
-        if !self.inner.objective_gradient(&x[..n], new_x, &mut grad[..n]) {
+        if !self
+            .inner
+            .objective_gradient(&x[..n], new_x, &mut grad[..n])
+        {
             return false;
         }
         grad[n..].fill(0.0);
@@ -287,7 +290,10 @@ impl Problem for LiftedJerk {
 
     fn constraints(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
         let m = self.m_inner;
-        if !self.inner.constraints(&x[..self.nx_inner], new_x, &mut g[..m]) {
+        if !self
+            .inner
+            .constraints(&x[..self.nx_inner], new_x, &mut g[..m])
+        {
             return false;
         }
         self.cached(x);
@@ -405,14 +411,17 @@ impl Problem for LiftedJerk {
 
     fn scaling(&self) -> Option<Scaling> {
         let inner = self.inner.scaling()?;
-        let mut rows = inner
-            .constraints
-            .unwrap_or_else(|| vec![1.0; self.m_inner]);
+        let mut rows = inner.constraints.unwrap_or_else(|| vec![1.0; self.m_inner]);
         let target = self.inner.scaling_factors().target;
         rows.resize(self.num_constraints(), target);
+        // k_s ~ dt^3 j_s is tiny and its objective curvature 2 w / dt^5 huge: Ipopt works
+        // with dt^(-5/2) k_s, whose curvature is O(w), so that the KKT matrix stays balanced
+        // on fine grids.
+        let mut variables = vec![1.0; self.num_variables()];
+        variables[self.nx_inner..].fill(self.dt.powf(-2.5));
         Some(Scaling {
             objective: self.objective_scale,
-            variables: None,
+            variables: Some(variables),
             constraints: Some(rows),
         })
     }

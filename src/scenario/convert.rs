@@ -792,7 +792,14 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             }
         }
     }
-    path_entry.resize(path_constraints.len(), spec.path_constraints.iter().flatten().count().saturating_sub(1));
+    path_entry.resize(
+        path_constraints.len(),
+        spec.path_constraints
+            .iter()
+            .flatten()
+            .count()
+            .saturating_sub(1),
+    );
     let options = solve_options(&ctx, &spec.solver)?;
     let problem = OptimalControlProblem {
         system,
