@@ -52,7 +52,7 @@ pub fn inverse_kinematics(problem: &OptimalControlProblem, preferred: &[f64]) ->
                     {
                         best_reached = Some(cand);
                     }
-                } else if !(cand.1 >= best.1) {
+                } else if cand.1 < best.1 || best.1.is_nan() {
                     best = cand;
                 }
             }

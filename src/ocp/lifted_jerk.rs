@@ -206,8 +206,8 @@ impl LiftedJerk {
             entries.push(e);
         }
         let mut push = |e: (usize, usize), entries: &mut Vec<(usize, usize)>| {
-            if !index.contains_key(&e) {
-                index.insert(e, entries.len());
+            if let std::collections::hash_map::Entry::Vacant(v) = index.entry(e) {
+                v.insert(entries.len());
                 entries.push(e);
             }
         };
