@@ -11,6 +11,7 @@ pub mod initial_guess;
 pub mod iterate;
 pub mod numbers;
 pub mod muscle_driven;
+pub mod lifted_jerk;
 pub mod problem;
 pub mod quality;
 pub mod redundant;

@@ -22,7 +22,10 @@ pub enum Target {
     /// object: one fingertip per finger).
     Points(Vec<(BodyPoint, Vector3<f64>)>),
     /// Body `body`'s geometry frame must end at the rotation `rotation` (world frame):
-    /// the three rows 1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0, linear in q_N.
+    /// the three rows 1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0 and the inequality
+    /// tr(R_t^T R(q_N)) >= 1, all linear in q_N. The three rows alone also vanish at every
+    /// rotation by pi from the target (R_t^T R symmetric); the inequality, 1 + 2 cos(angle)
+    /// >= 1, excludes those and is inactive at the target (where the trace is 3).
     Orientation {
         /// The body.
         body: usize,
@@ -57,6 +60,28 @@ pub fn orientation_rows(
     }
     c
 }
+
+/// The row c (length n) with c . q = tr(R_t^T R(q)) = 1 + 2 cos(angle between R(q) and
+/// R_t), R(q) = [d_1 d_2 d_3] A^T the geometry rotation of `body` (linear in its
+/// directors): the orientation target's inequality row, c . q >= 1.
+pub fn orientation_trace_row(
+    system: &crate::mechanics::MultibodySystem,
+    body: usize,
+    rotation: &nalgebra::Matrix3<f64>,
+) -> nalgebra::DVector<f64> {
+    let mut c = nalgebra::DVector::zeros(system.coordinates());
+    let a = system.bodies()[body].principal_axes;
+    for col in 0..9 {
+        let (director, i) = (col / 3, col % 3);
+        // tr(R_t^T R) = sum_{i j} (R_t)_{i j} R_{i j}, dR_{i j}/d(d_director)_i = A_{j director}.
+        c[12 * body + 3 + col] = (0..3).map(|j| rotation[(i, j)] * a[(j, director)]).sum();
+    }
+    c
+}
+
+/// The lower bound of the orientation target's trace row: tr(R_t^T R) >= 1 keeps the final
+/// orientation within 90 deg of the target, away from the spurious roots at 180 deg.
+pub const ORIENTATION_TRACE_LOWER: f64 = 1.0;
 
 impl Target {
     /// Every (point, position) of a point target, in order (empty otherwise).
@@ -106,7 +131,9 @@ pub struct OptimalControlProblem {
     pub torque_bounds: Vec<(f64, f64)>,
     /// What to minimise.
     pub criterion: Criterion,
-    /// Workspace constraints on body points at every node n = 1..N.
+    /// Workspace constraints on body points at every node n = 1..N, and at n = 0 when
+    /// u_0 is free; a fixed u_0 must satisfy them itself ([`OptimalControlProblem::validate`]
+    /// refuses one that does not).
     pub path_constraints: Vec<PathConstraint>,
     /// The per-step bound Delta \[rad\] on every rotational joint coordinate:
     /// |u_{n+1,i} - u_{n,i}| <= Delta for n = 0..N-1 (None: no bound). The midpoint rule
@@ -130,7 +157,7 @@ pub const SCALE_RANGE: (f64, f64) = (1e-140, 1e140);
 pub const DEFAULT_MAX_STEP_DEG: f64 = 30.0;
 
 /// A workspace constraint lower <= a . x(u_n) <= upper on a body point x at every node
-/// n = 1..N: a half-space (a point above a table: a = e_z, lower = table height) or,
+/// n = 1..N (and n = 0 when u_0 is free; a fixed u_0 must satisfy it): a half-space (a point above a table: a = e_z, lower = table height) or,
 /// three at a time, a box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathConstraint {
@@ -143,6 +170,9 @@ pub struct PathConstraint {
     /// Upper bound of a . x \[m\] (may be +inf).
     pub upper: f64,
 }
+
+/// How far \[m\] a fixed u_0 may lie outside a path constraint (rounding).
+pub const PATH_TOLERANCE: f64 = 1e-12;
 
 /// Why a problem is not well formed.
 #[derive(Debug, Error, PartialEq)]
@@ -171,6 +201,25 @@ impl OptimalControlProblem {
     /// Degrees of freedom d.
     pub fn dofs(&self) -> usize {
         self.system.dofs()
+    }
+
+    /// The first path constraint that a fixed u_0 violates, as a message (None when u_0 is
+    /// free, which puts the rows at n = 0 too, or when every constraint holds at u_0 to
+    /// [`PATH_TOLERANCE`]).
+    pub fn initial_path_violation(&self) -> Option<String> {
+        if self.initial.free || self.path_constraints.is_empty() {
+            return None;
+        }
+        let q0 = self.system.configuration_of(&self.initial.u);
+        self.path_constraints.iter().enumerate().find_map(|(i, c)| {
+            let v = c.direction.dot(&c.point.position(&q0));
+            (v < c.lower - PATH_TOLERANCE || v > c.upper + PATH_TOLERANCE).then(|| {
+                format!(
+                    "path constraint {i}: the fixed initial posture violates it: a . x(u_0) = {v} m, outside [{}, {}] m (the rows hold at n = 1..N; a fixed u_0 must satisfy them itself)",
+                    c.lower, c.upper
+                )
+            })
+        })
     }
 
     /// Checks dimensions and ranges.
@@ -250,6 +299,9 @@ impl OptimalControlProblem {
                     "the per-step bound must be positive and finite, got {b} rad"
                 )));
             }
+        }
+        if let Some(e) = self.initial_path_violation() {
+            return Err(ProblemError::Invalid(e));
         }
         if self.criterion.terms.is_empty() {
             return Err(ProblemError::Invalid("the criterion has no terms".into()));
