@@ -84,7 +84,12 @@ pub fn write_solution(dir: &Path, s: &Scenario, sol: &OcpSolution) -> Result<Sol
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let res = residuals_in(&s.problem, s.options.transcription, &sol.trajectory)
         .map_err(|e| e.to_string())?;
-    let file = SolutionFile::new(&s.name, &s.problem, sol, &s.dof_names, res);
+    let file = SolutionFile::new(&s.name, &s.problem, sol, &s.dof_names, res).with_report(
+        &s.problem,
+        &sol.trajectory,
+        s.report.options.clone(),
+        &s.report.points,
+    );
     file.write(&dir.join("solution.json"))
         .map_err(|e| e.to_string())?;
     write_trajectory_csv(&dir.join("trajectory.csv"), s, &sol.trajectory)

@@ -4,6 +4,7 @@ pub mod solution_file;
 pub use solution_file::{SolutionFile, SolutionFileError};
 pub mod figures;
 pub mod html;
+pub mod model_data;
 pub mod png;
 pub mod spiral;
 pub mod tables;

@@ -6,6 +6,12 @@ use crate::ipopt::IterationRecord;
 use crate::ocp::checks::Residuals;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
 use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
+use crate::mechanics::BodyPoint;
+use crate::ocp::Iterate;
+use crate::report::model_data::{
+    body_tracks, coordinate_kinds, point_track, potential_energies, target_tracks, BodyTrack,
+    CoordinateKind, PointRole, PointTrack, Quality, ReportOptions,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -125,6 +131,25 @@ pub struct SolutionFile {
     /// `Invalid_Number_Detected` and the trajectory the last point evaluated).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// The kind of every generalised coordinate (angle or length; empty in older files:
+    /// every coordinate an angle).
+    #[serde(default)]
+    pub coordinate_kinds: Vec<CoordinateKind>,
+    /// The skeleton of every body at every node (for snapshots and animations).
+    #[serde(default)]
+    pub bodies: Vec<BodyTrack>,
+    /// The paths of the target points and of the body points the scenario names.
+    #[serde(default)]
+    pub points: Vec<PointTrack>,
+    /// Potential energy (gravity and springs) at every node \[J\].
+    #[serde(default)]
+    pub potential_energy: Vec<f64>,
+    /// The scenario's report options (`[report]`).
+    #[serde(default)]
+    pub report: ReportOptions,
+    /// The discretisation-quality section, when the solver wrote one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quality: Option<Quality>,
 }
 
 impl SolutionFile {
@@ -208,7 +233,36 @@ impl SolutionFile {
             },
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),
+            coordinate_kinds: coordinate_kinds(&problem.system),
+            bodies: body_tracks(&problem.system, it),
+            points: target_tracks(problem, it),
+            potential_energy: potential_energies(&problem.system, it),
+            report: ReportOptions::default(),
+            quality: None,
         }
+    }
+
+    /// The file with the scenario's report options and the paths of the body points it
+    /// names (`points`: (name, point) pairs) added.
+    pub fn with_report(
+        mut self,
+        problem: &OptimalControlProblem,
+        trajectory: &Iterate,
+        options: ReportOptions,
+        points: &[(String, BodyPoint)],
+    ) -> Self {
+        for (name, point) in points {
+            self.points.push(point_track(
+                &problem.system,
+                name,
+                PointRole::Named,
+                point,
+                None,
+                trajectory,
+            ));
+        }
+        self.report = options;
+        self
     }
 
     /// Writes the file atomically (a temporary file renamed into place).

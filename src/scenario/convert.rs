@@ -32,6 +32,8 @@ pub struct Scenario {
     pub point: Option<BodyPoint>,
     /// The parsed file (for overrides such as another criterion).
     pub spec: ScenarioFile,
+    /// The `[report]` options and named body points.
+    pub report: super::report::ReportSettings,
 }
 
 struct Ctx<'a> {
@@ -823,7 +825,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             ));
         }
     }
-    Ok(Scenario {
+    let mut scenario = Scenario {
         name: spec.name.clone().unwrap_or_else(|| {
             std::path::Path::new(file)
                 .file_stem()
@@ -837,7 +839,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         options,
         point,
         spec,
-    })
+        report: Default::default(),
+    };
+    scenario.report = super::report::report_settings(&scenario)?;
+    Ok(scenario)
 }
 
 /// A number for a message: plain when moderate, in scientific notation when huge or tiny.

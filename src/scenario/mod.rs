@@ -4,6 +4,7 @@
 pub mod convert;
 pub mod error;
 pub mod overrides;
+pub mod report;
 pub mod schema;
 
 pub use convert::{convert, Scenario};

@@ -39,6 +39,10 @@ pub struct ScenarioFile {
     /// Ipopt and multi-start settings.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// What the reports draw beyond what every model gets (`[report]`, see
+    /// [`super::report`]).
+    #[serde(default)]
+    pub report: Option<super::report::ReportSpec>,
 }
 
 /// A rigid body.
