@@ -31,10 +31,25 @@ pub fn run(a: CompareArgs) -> u8 {
             return exit::INPUT;
         }
     };
-    let names: Vec<String> = a
-        .criteria
-        .clone()
-        .unwrap_or_else(|| PAPER_CRITERIA.iter().map(|s| s.to_string()).collect());
+    let mut skipped: Vec<(String, String)> = Vec::new();
+    let names: Vec<String> = match a.criteria.clone() {
+        Some(list) => list,
+        None => {
+            // The paper's four, but those the model cannot evaluate (the Cartesian jerk
+            // needs a body point) are left out with a line saying why.
+            let mut names = Vec::new();
+            for c in PAPER_CRITERIA {
+                match with_criterion(&base, c) {
+                    Ok(_) => names.push(c.to_string()),
+                    Err(e) => skipped.push((c.to_string(), e)),
+                }
+            }
+            names
+        }
+    };
+    for (c, why) in &skipped {
+        eprintln!("note: criterion {c} left out: {why}");
+    }
     let mut scenarios = Vec::new();
     for name in &names {
         let mut s = base.clone();
@@ -99,21 +114,35 @@ pub fn run(a: CompareArgs) -> u8 {
         }
     }
     say!();
-    say!("{}", dmocc::report::table2(&files));
+    if dmocc::report::tables::wants_spiral(&files) {
+        say!("{}", dmocc::report::table2(&files));
+    }
     say!("{}", dmocc::report::cross_table(&files));
     let parameters = super::output::parameters(&base);
+    if files.is_empty() {
+        eprintln!("error: no solution to report on");
+        return worst.max(exit::OTHER);
+    }
     match dmocc::report::write_comparison(
         &dir,
         &format!("{}: comparison of criteria", base.name),
         &parameters,
         &files,
     ) {
-        Ok(paths) => say!(
-            "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",
-            dir.display(),
-            paths.len(),
-            dir.display()
-        ),
+        Ok(written) => {
+            say!(
+                "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",
+                dir.display(),
+                written.paths.len(),
+                dir.display()
+            );
+            for (figure, why) in &written.omitted {
+                eprintln!("note: {figure} left out: {why}");
+            }
+            if worst == exit::SUCCESS && !(written.omitted.is_empty() && skipped.is_empty()) {
+                worst = exit::REPORT_INCOMPLETE;
+            }
+        }
         Err(e) => {
             eprintln!("error: {e}");
             worst = worst.max(exit::OTHER);

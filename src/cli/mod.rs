@@ -48,6 +48,9 @@ pub mod exit {
     pub const EVALUATION: u8 = 8;
     /// Any other Ipopt failure, or a simulation that did not converge.
     pub const OTHER: u8 = 9;
+    /// Every solve succeeded but the report is incomplete: a figure or criterion was left
+    /// out (the report and the output say which and why).
+    pub const REPORT_INCOMPLETE: u8 = 10;
 }
 
 const EXIT_CODES: &str = "\
@@ -62,6 +65,7 @@ Exit status:
   7  User_Requested_Stop (Ctrl-C: the iterate reached is written)
   8  Invalid_Number_Detected or an evaluation error in a callback
   9  any other failure (other Ipopt statuses, a simulation that does not converge)
+ 10  compare/plot: everything solved but a figure or criterion was left out (listed in the report)
 A failed solve still writes its last iterate with its status.";
 
 /// Structure-preserving optimal control of constrained multibody systems (DMOCC).

@@ -26,14 +26,23 @@ pub fn run(a: PlotArgs) -> u8 {
             }
         }
     }
-    match dmocc::report::write_figures(&a.out, &files) {
-        Ok(paths) => {
-            say!("{}", dmocc::report::table2(&files));
+    match dmocc::report::write_all_figures(&a.out, &files) {
+        Ok(written) => {
+            if dmocc::report::tables::wants_spiral(&files) {
+                say!("{}", dmocc::report::table2(&files));
+            }
             say!("{}", dmocc::report::cross_table(&files));
-            for p in paths {
+            for p in &written.paths {
                 say!("wrote {}", p.display());
             }
-            exit::SUCCESS
+            for (figure, why) in &written.omitted {
+                eprintln!("note: {figure} left out: {why}");
+            }
+            if written.omitted.is_empty() {
+                exit::SUCCESS
+            } else {
+                exit::REPORT_INCOMPLETE
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

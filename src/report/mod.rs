@@ -10,6 +10,9 @@ pub mod spiral;
 pub mod tables;
 
 pub use figures::FigureError;
-pub use html::{report, write_comparison, write_figures, ReportError};
+pub use html::{
+    all_figures, report, report_with_omissions, write_all_figures, write_comparison, write_figures,
+    Figures, ReportError, Written,
+};
 pub use spiral::{spiral_metrics, SpiralError, SpiralMetrics};
 pub use tables::{cross_table, table2};

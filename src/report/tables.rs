@@ -105,9 +105,23 @@ pub fn escape_html(s: &str) -> String {
     out
 }
 
-/// The Table 2 analogue as a [`Table`] (see [`table2`]).
+/// Whether the solutions ask for the log-spiral comparison (the first one's
+/// `report.spiral`, or, for files without report options, a fingertip path).
+pub fn wants_spiral(solutions: &[SolutionFile]) -> bool {
+    solutions.first().is_some_and(|s| {
+        s.report.spiral.is_some() || (s.report == Default::default() && !s.tip.is_empty() && s.points.is_empty())
+    })
+}
+
+/// The Table 2 analogue as a [`Table`] (see [`table2`]): the spiral metrics of the point
+/// the scenario's `[report.spiral]` names (for files without report options: of `tip`,
+/// pole at the origin, y-z plane), and the paper's column only when the scenario asks for
+/// it (`paper_table2`, the index finger).
 pub fn table2_table(solutions: &[SolutionFile]) -> Table {
-    let headers = [
+    let paper = solutions
+        .first()
+        .is_some_and(|s| s.report.paper_table2 || s.report == Default::default());
+    let mut headers = [
         "criterion",
         "status",
         "objective",
@@ -115,15 +129,26 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
         "solve time [s]",
         "mean radial difference to spiral [m]",
         "mean slope difference [m/rad]",
-        "paper Table 2 [m]",
     ]
     .map(String::from)
     .to_vec();
+    if paper {
+        headers.push("paper Table 2 [m]".into());
+    }
     let mut notes = Vec::new();
+    let mut pole = "MCP joint".to_string();
     let rows = solutions
         .iter()
         .map(|s| {
-            let (radial, slope) = match spiral_metrics(&s.tip) {
+            let path = match (&s.report.spiral, crate::report::figures::tip_paths::spiral_inputs("table2", std::slice::from_ref(s))) {
+                (Some(sp), Ok((p, _))) => {
+                    pole = sp.pole_label.clone();
+                    Ok(p[0].tip.clone())
+                }
+                (Some(_), Err(e)) => Err(e.to_string()),
+                (None, _) => Ok(s.tip.clone()),
+            };
+            let (radial, slope) = match path.and_then(|p| spiral_metrics(&p).map_err(|e| e.to_string())) {
                 Ok(m) => (
                     format!("{:.4}", m.mean_radial_difference),
                     format!("{:.4}", m.mean_slope_difference),
@@ -133,7 +158,7 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
                     ("-".into(), "-".into())
                 }
             };
-            vec![
+            let mut row = vec![
                 s.criterion.clone(),
                 s.status.clone(),
                 format!("{:.6e}", s.objective),
@@ -141,19 +166,23 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
                 format!("{:.2}", s.solve_seconds),
                 radial,
                 slope,
-                paper_table2_value(&s.criterion)
-                    .map(|v| format!("{v:.4}"))
-                    .unwrap_or_else(|| "-".into()),
-            ]
+            ];
+            if paper {
+                row.push(
+                    paper_table2_value(&s.criterion)
+                        .map(|v| format!("{v:.4}"))
+                        .unwrap_or_else(|| "-".into()),
+                );
+            }
+            row
         })
         .collect();
-    notes.push(
-        "Radial difference: mean over nodes of |r_n - r_s(theta_n)|, pole at the MCP joint, \
+    notes.push(format!(
+        "Radial difference: mean over nodes of |r_n - r_s(theta_n)|, pole at the {pole}, \
          spiral through start and end. Slope difference: mean over nodes of the absolute difference of \
          dr/dtheta of path and spiral, both by central differences in theta along the nodes \
          (one-sided at the ends)."
-            .into(),
-    );
+    ));
     Table {
         headers,
         rows,
@@ -168,12 +197,29 @@ pub fn table2(solutions: &[SolutionFile]) -> String {
     table2_table(solutions).to_markdown()
 }
 
+/// The columns of the cross table: the solutions' criteria (in order, each once) when every
+/// solution was evaluated under them, else the paper's four.
+pub fn compared_criteria(solutions: &[SolutionFile]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for s in solutions {
+        if !out.contains(&s.criterion) {
+            out.push(s.criterion.clone());
+        }
+    }
+    if !out.is_empty() && out.iter().all(|c| solutions.iter().all(|s| s.criteria.contains_key(c))) {
+        out
+    } else {
+        PAPER_CRITERIA.iter().map(|c| c.to_string()).collect()
+    }
+}
+
 /// The cross table as a [`Table`] (see [`cross_table`]).
 pub fn cross_table_table(solutions: &[SolutionFile]) -> Table {
+    let criteria = compared_criteria(solutions);
     let mut headers = vec!["solution \\ criterion".to_string()];
-    headers.extend(PAPER_CRITERIA.iter().map(|c| c.to_string()));
+    headers.extend(criteria.iter().cloned());
     let value = |s: &SolutionFile, c: &str| s.criteria.get(c).copied().filter(|v| v.is_finite());
-    let minima: Vec<Option<f64>> = PAPER_CRITERIA
+    let minima: Vec<Option<f64>> = criteria
         .iter()
         .map(|c| {
             solutions
@@ -182,7 +228,7 @@ pub fn cross_table_table(solutions: &[SolutionFile]) -> Table {
                 .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
         })
         .collect();
-    let diagonal: Vec<Option<f64>> = PAPER_CRITERIA
+    let diagonal: Vec<Option<f64>> = criteria
         .iter()
         .map(|c| {
             solutions
@@ -195,7 +241,7 @@ pub fn cross_table_table(solutions: &[SolutionFile]) -> Table {
         .iter()
         .map(|s| {
             let mut row = vec![s.criterion.clone()];
-            for (k, c) in PAPER_CRITERIA.iter().enumerate() {
+            for (k, c) in criteria.iter().enumerate() {
                 row.push(match value(s, c) {
                     None => "-".into(),
                     Some(v) => {

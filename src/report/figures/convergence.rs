@@ -20,6 +20,7 @@ pub fn convergence(solutions: &[SolutionFile]) -> Result<String, FigureError> {
         y_desc: y.into(),
         log_y: true,
         x_integer: true,
+        thresholds: Vec::new(),
         series: solutions
             .iter()
             .map(|s| {

@@ -44,6 +44,7 @@ pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError
             y_desc: "T [J]".into(),
             log_y: false,
             x_integer: false,
+            thresholds: Vec::new(),
             series: solutions
                 .iter()
                 .map(|s| {
@@ -58,6 +59,7 @@ pub fn energy_and_jerk(solutions: &[SolutionFile]) -> Result<String, FigureError
             y_desc: "|jerk| [m/s^3]".into(),
             log_y: true,
             x_integer: false,
+            thresholds: Vec::new(),
             series: solutions
                 .iter()
                 .map(|s| {

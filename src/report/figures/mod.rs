@@ -7,11 +7,23 @@
 //! find them. PNG output is not offered: plotters' bitmap backend needs a font
 //! rasteriser (its `ttf` or `ab_glyph` feature with a font), which this crate does not
 //! enable.
+pub mod bodies;
 pub mod convergence;
+pub mod coordinates;
+pub mod energies;
 pub mod energy_jerk;
+pub mod point_paths;
+pub mod quality;
 pub mod snapshots;
 pub mod tip_paths;
 pub mod torques;
+
+pub use bodies::{drawing_plane, model_animation, model_snapshots};
+pub use coordinates::joint_coordinates;
+pub use energies::energies;
+pub use point_paths::{point_paths, projections_showing};
+pub use quality::{quality_balance, quality_steps};
+pub use tip_paths::{spiral_paths, spiral_point_differences, SpiralLabels};
 
 pub use convergence::convergence;
 pub use energy_jerk::energy_and_jerk;
@@ -109,6 +121,8 @@ pub fn colour_hex(c: RGBColor) -> String {
 pub(crate) const SERIES_WIDTH: u32 = 2;
 /// Stroke width of reference spirals \[px\].
 pub(crate) const SPIRAL_WIDTH: u32 = 1;
+/// Stroke width of threshold lines \[px\] (3: no series has it, so tagging finds them).
+pub(crate) const THRESHOLD_WIDTH: u32 = 3;
 /// Font of titles, labels and legends.
 pub(crate) const FONT: &str = "sans-serif";
 
@@ -178,6 +192,37 @@ pub(crate) struct Panel {
     pub x_integer: bool,
     /// (criterion, points) of every series.
     pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// Horizontal reference lines (value, label), drawn dashed in black
+    /// (`class="threshold"`), e.g. warning thresholds.
+    pub thresholds: Vec<(f64, String)>,
+}
+
+impl Panel {
+    /// A linear panel over time t \[s\] without thresholds.
+    pub(crate) fn over_time(
+        title: String,
+        y_desc: String,
+        series: Vec<(String, Vec<(f64, f64)>)>,
+    ) -> Self {
+        Panel {
+            title,
+            x_desc: "t [s]".into(),
+            y_desc,
+            log_y: false,
+            x_integer: false,
+            series,
+            thresholds: Vec::new(),
+        }
+    }
+}
+
+/// Height of each of `panels` stacked panels \[px\]: 300 for a few, down to 170 for many.
+pub(crate) fn panel_height(panels: usize) -> u32 {
+    match panels {
+        0..=4 => 300,
+        5..=8 => 230,
+        _ => 170,
+    }
 }
 
 /// Draws panels stacked vertically, `panel_height` px each, under a title; the legend
@@ -268,8 +313,13 @@ pub(crate) fn stacked_panels(
                         .map_err(|e| err(&e))?;
                 }
             } else {
-                let (y0, y1) =
-                    padded_range(panel.series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+                let (y0, y1) = padded_range(
+                    panel
+                        .series
+                        .iter()
+                        .flat_map(|s| s.1.iter().map(|p| p.1))
+                        .chain(panel.thresholds.iter().map(|t| t.0)),
+                );
                 let mut chart = builder
                     .build_cartesian_2d(x0..x1, y0..y1)
                     .map_err(|e| err(&e))?;
@@ -297,6 +347,23 @@ pub(crate) fn stacked_panels(
                             Rectangle::new([(x, y - 4), (x + 20, y + 4)], c.filled())
                         });
                     }
+                }
+                for (value, label) in &panel.thresholds {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            [(x0, *value), (x1, *value)],
+                            6,
+                            4,
+                            BLACK.stroke_width(THRESHOLD_WIDTH).into(),
+                        ))
+                        .map_err(|e| err(&e))?;
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            label.clone(),
+                            (x0, *value),
+                            (FONT, 13).into_font().color(&BLACK),
+                        )))
+                        .map_err(|e| err(&e))?;
                 }
                 if k == 0 {
                     chart

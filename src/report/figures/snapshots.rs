@@ -75,7 +75,7 @@ fn check(figure: &str, s: &SolutionFile, segment_lengths: &[f64]) -> Result<(), 
 }
 
 /// Maps (y, z) \[m\] to pixels with one scale for both axes.
-struct View {
+pub(super) struct View {
     ymin: f64,
     zmax: f64,
     scale: f64,
@@ -108,7 +108,7 @@ impl View {
     }
 }
 
-fn points_attr(ps: &[(f64, f64)]) -> String {
+pub(super) fn points_attr(ps: &[(f64, f64)]) -> String {
     let mut s = String::new();
     for (k, (x, y)) in ps.iter().enumerate() {
         if k > 0 {
@@ -119,7 +119,7 @@ fn points_attr(ps: &[(f64, f64)]) -> String {
     s
 }
 
-fn svg_open(out: &mut String, w: f64, h: f64) {
+pub(super) fn svg_open(out: &mut String, w: f64, h: f64) {
     let _ = writeln!(
         out,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"{FONT}\">"

@@ -11,6 +11,65 @@ use plotters::prelude::*;
 const PATHS: &str = "tip_paths";
 const DIFFERENCES: &str = "spiral_differences";
 
+/// What the spiral figures call things.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpiralLabels {
+    /// The followed point (e.g. `fingertip`).
+    pub point: String,
+    /// The pole (e.g. `MCP`).
+    pub pole: String,
+    /// The in-plane axes (e.g. `y`, `z`).
+    pub axes: [String; 2],
+}
+
+impl Default for SpiralLabels {
+    /// The index finger's: the fingertip, the MCP, the y-z plane.
+    fn default() -> Self {
+        SpiralLabels {
+            point: "fingertip".into(),
+            pole: "MCP".into(),
+            axes: ["y".into(), "z".into()],
+        }
+    }
+}
+
+/// The solutions with `tip` replaced by the path of the point their `report.spiral` names,
+/// in the spiral's plane coordinates relative to its pole (rows (0, a, b)), and the labels;
+/// an error when a solution asks for no spiral or lacks the point.
+pub fn spiral_inputs(
+    figure: &str,
+    solutions: &[SolutionFile],
+) -> Result<(Vec<SolutionFile>, SpiralLabels), FigureError> {
+    require(figure, solutions)?;
+    let mut out = Vec::new();
+    let mut labels = None;
+    for s in solutions {
+        let spiral = s.report.spiral.as_ref().ok_or_else(|| {
+            FigureError::field(figure, s, "report.spiral", "is missing (the scenario asks for no log-spiral comparison)".into())
+        })?;
+        let track = s.points.iter().find(|p| p.name == spiral.point).ok_or_else(|| {
+            FigureError::field(figure, s, "points", format!("has no path of `{}`", spiral.point))
+        })?;
+        let mut t = s.clone();
+        t.tip = track
+            .positions
+            .iter()
+            .map(|p| {
+                let d = [p[0] - spiral.pole[0], p[1] - spiral.pole[1], p[2] - spiral.pole[2]];
+                let (a, b) = spiral.plane.project(&d);
+                vec![0.0, a, b]
+            })
+            .collect();
+        labels.get_or_insert_with(|| SpiralLabels {
+            point: spiral.point.clone(),
+            pole: spiral.pole_label.clone(),
+            axes: spiral.plane.labels.clone(),
+        });
+        out.push(t);
+    }
+    Ok((out, labels.unwrap_or_default()))
+}
+
 fn metrics(figure: &str, s: &SolutionFile) -> Result<SpiralMetrics, FigureError> {
     if s.tip.is_empty() {
         return Err(FigureError::field(
@@ -31,6 +90,24 @@ fn metrics(figure: &str, s: &SolutionFile) -> Result<SpiralMetrics, FigureError>
 /// logarithmic spiral (pole at the MCP = origin, through the path's start and end; thin
 /// line of the same colour), equal axis scales, the MCP, start and target marked.
 pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
+    tip_paths_labelled(solutions, &SpiralLabels::default())
+}
+
+/// The paths of the point each solution's `report.spiral` names, with their spirals (as
+/// [`tip_paths`], in the spiral's plane, labelled from the scenario).
+pub fn spiral_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
+    let (projected, labels) = spiral_inputs(PATHS, solutions)?;
+    tip_paths_labelled(&projected, &labels)
+}
+
+/// The radial differences of the point each solution's `report.spiral` names (as
+/// [`spiral_differences`], labelled from the scenario).
+pub fn spiral_point_differences(solutions: &[SolutionFile]) -> Result<String, FigureError> {
+    let (projected, labels) = spiral_inputs(DIFFERENCES, solutions)?;
+    spiral_differences_labelled(&projected, &labels)
+}
+
+fn tip_paths_labelled(solutions: &[SolutionFile], labels: &SpiralLabels) -> Result<String, FigureError> {
     require(PATHS, solutions)?;
     let all: Vec<SpiralMetrics> = solutions
         .iter()
@@ -57,7 +134,10 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
         let root = SVGBackend::with_string(&mut svg, (FIGURE_WIDTH, 720)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
-            .titled("Fingertip paths and their logarithmic spirals", (FONT, 22))
+            .titled(
+                &format!("{} paths and their logarithmic spirals", capitalised(&labels.point)),
+                (FONT, 22),
+            )
             .map_err(|e| err(&e))?;
         let builder = || {
             let mut b = ChartBuilder::on(&root);
@@ -78,8 +158,8 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_desc("y [m]")
-            .y_desc("z [m]")
+            .x_desc(format!("{} [m]", labels.axes[0]))
+            .y_desc(format!("{} [m]", labels.axes[1]))
             .label_style((FONT, 15))
             .axis_desc_style((FONT, 17))
             .x_label_formatter(&|v| super::tick(*v, 1.0))
@@ -115,7 +195,7 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
         let start = first[0];
         let target = *first.last().expect("at least two nodes");
         let marks: [(&str, (f64, f64)); 3] =
-            [("MCP", (0.0, 0.0)), ("start", start), ("target", target)];
+            [(labels.pole.as_str(), (0.0, 0.0)), ("start", start), ("target", target)];
         for (label, p) in marks {
             chart
                 .draw_series(std::iter::once(Circle::new(p, 5, BLACK.filled())))
@@ -136,7 +216,7 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
         chart
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
             .map_err(|e| err(&e))?
-            .label("thin lines: reference spirals (pole at the MCP)")
+            .label(format!("thin lines: reference spirals (pole at the {})", labels.pole))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
         chart
             .configure_series_labels()
@@ -154,6 +234,13 @@ pub fn tip_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
 /// The absolute radial difference |r_n - r_s(theta_n)| \[mm\] of each fingertip path to its
 /// reference spiral along the movement (over time t \[s\]), one line per solution.
 pub fn spiral_differences(solutions: &[SolutionFile]) -> Result<String, FigureError> {
+    spiral_differences_labelled(solutions, &SpiralLabels::default())
+}
+
+fn spiral_differences_labelled(
+    solutions: &[SolutionFile],
+    labels: &SpiralLabels,
+) -> Result<String, FigureError> {
     require(DIFFERENCES, solutions)?;
     let all: Vec<SpiralMetrics> = solutions
         .iter()
@@ -172,7 +259,7 @@ pub fn spiral_differences(solutions: &[SolutionFile]) -> Result<String, FigureEr
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                "Radial difference of the fingertip path to its spiral",
+                format!("Radial difference of the {} path to its spiral", labels.point),
                 (FONT, 22),
             )
             .margin(15)
@@ -219,4 +306,12 @@ pub fn spiral_differences(solutions: &[SolutionFile]) -> Result<String, FigureEr
         root.present().map_err(|e| err(&e))?;
     }
     Ok(tag_series(svg, solutions))
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().chain(c).collect(),
+        None => String::new(),
+    }
 }
