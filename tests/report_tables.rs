@@ -131,7 +131,9 @@ fn the_report_holds_every_table_parameter_and_figure() {
 fn write_comparison_writes_every_file() {
     let dir = std::env::temp_dir().join(format!("dmocc-report-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let paths = write_comparison(&dir, "t", &[], &four()).unwrap();
+    let written = write_comparison(&dir, "t", &[], &four()).unwrap();
+    assert!(written.omitted.is_empty(), "{:?}", written.omitted);
+    let paths = written.paths;
     let names: Vec<String> = paths
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().to_string())

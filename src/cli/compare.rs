@@ -2,7 +2,8 @@
 use super::output::{load, with_criterion, write_solution};
 use super::progress::{install_interrupt_handler, interrupted, Progress};
 use super::{exit, status_code, Overrides};
-use dmocc::ocp::solve::solve;
+use dmocc::ocp::redundant::REDUNDANT_CRITERIA;
+use dmocc::ocp::solve::{solve, TranscriptionKind};
 use dmocc::ocp::PAPER_CRITERIA;
 use dmocc::report::SolutionFile;
 use std::path::PathBuf;
@@ -38,10 +39,15 @@ pub fn run(a: CompareArgs) -> u8 {
             // The paper's four, but those the model cannot evaluate (the Cartesian jerk
             // needs a body point) are left out with a line saying why.
             let mut names = Vec::new();
+            let redundant = base.options.transcription == TranscriptionKind::Redundant;
             for c in PAPER_CRITERIA {
                 match with_criterion(&base, c) {
-                    Ok(_) => names.push(c.to_string()),
                     Err(e) => skipped.push((c.to_string(), e)),
+                    Ok(_) if redundant && !REDUNDANT_CRITERIA.contains(&c) => skipped.push((
+                        c.to_string(),
+                        format!("the redundant transcription evaluates {REDUNDANT_CRITERIA:?} only"),
+                    )),
+                    Ok(_) => names.push(c.to_string()),
                 }
             }
             names
@@ -118,7 +124,10 @@ pub fn run(a: CompareArgs) -> u8 {
         say!("{}", dmocc::report::table2(&files));
     }
     say!("{}", dmocc::report::cross_table(&files));
-    let parameters = super::output::parameters(&base);
+    let mut parameters = super::output::parameters(&base);
+    for (c, why) in &skipped {
+        parameters.push((format!("criterion {c} left out"), why.clone()));
+    }
     if files.is_empty() {
         eprintln!("error: no solution to report on");
         return worst.max(exit::OTHER);

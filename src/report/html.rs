@@ -156,7 +156,7 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
     for s in solutions.iter().filter(|s| s.history.is_empty()) {
         f.omit(
             &format!("convergence ({})", s.criterion),
-            &format!("solution {} has no Ipopt history (status {}): left out of the convergence figure", s.criterion, s.status),
+            &format!("solution {}: field `history` is empty (status {}): left out of the convergence figure", s.criterion, s.status),
         );
     }
     if with_history.is_empty() {

@@ -114,6 +114,12 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             })
             .collect(),
         error: None,
+        coordinate_kinds: Vec::new(),
+        bodies: Vec::new(),
+        points: Vec::new(),
+        potential_energy: Vec::new(),
+        report: Default::default(),
+        quality: None,
     }
 }
 

@@ -139,7 +139,7 @@ fn scale_bar(out: &mut String, fit: &Fit, plane: &ProjectionPlane, x: f64, y: f6
     );
     let _ = writeln!(
         out,
-        "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"13\">{text} (same scale on both axes; {} to the right, {} up)</text>",
+        "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"12\">{text} (equal scales; right: {}, up: {})</text>",
         x + len + 8.0,
         y + 4.0,
         escape_html(&plane.labels[0]),
