@@ -14,6 +14,10 @@ pub mod ocp;
 pub mod report;
 pub mod scenario;
 
+/// The nalgebra version of the public types (`Vector3`, `Matrix3`, `DVector`, ...), so
+/// that a user need not pin it by hand: `use dmocc::nalgebra::Vector3;`.
+pub use nalgebra;
+
 /// README's Rust examples, compiled and run as doc-tests.
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

@@ -1,5 +1,5 @@
 //! The CI comparison of the four criteria on the canonical index finger
-//! (`../shared/spec/index-finger-dmocc.md`): every criterion converges from the default
+//! (`docs/index_finger.md`): every criterion converges from the default
 //! guess, its optimum is a true discrete trajectory that meets every constraint, each
 //! criterion is lowest on its own solution, and the optima converge under refinement.
 use dmocc::ipopt::Status;

@@ -12,7 +12,13 @@ fn with_quality(mut s: SolutionFile) -> SolutionFile {
     let energy: Vec<f64> = (0..=n).map(|k| 1e-3 * (k as f64 / n as f64)).collect();
     let work: Vec<f64> = (0..=n).map(|k| 0.99e-3 * (k as f64 / n as f64)).collect();
     let joint_step: Vec<Vec<f64>> = (0..n)
-        .map(|k| s.u[k + 1].iter().zip(&s.u[k]).map(|(a, b)| (a - b).abs()).collect())
+        .map(|k| {
+            s.u[k + 1]
+                .iter()
+                .zip(&s.u[k])
+                .map(|(a, b)| (a - b).abs())
+                .collect()
+        })
         .collect();
     let body_rotation_deg: Vec<Vec<f64>> = joint_step
         .iter()
@@ -123,5 +129,9 @@ fn a_report_leaves_the_quality_figures_out_and_says_why() {
         0
     );
     let why: Vec<String> = f.omitted.iter().map(|o| o.1.clone()).collect();
-    assert!(why.iter().any(|w| w.contains("min_torque_change") && w.contains("history")), "{why:?}");
+    assert!(
+        why.iter()
+            .any(|w| w.contains("min_torque_change") && w.contains("history")),
+        "{why:?}"
+    );
 }

@@ -78,12 +78,32 @@ fn compare(scenario: &str) {
     let snapshots = figure("snapshots");
     for s in &solutions {
         let c = s.criterion.as_str();
-        assert_eq!(series(&coords, "series", c), d, "{scenario} {c}: coordinate panels");
-        assert_eq!(series(&torques, "series", c), d, "{scenario} {c}: torque panels");
-        assert_eq!(series(&energies, "series", c), 3, "{scenario} {c}: energy panels");
-        assert_eq!(series(&snapshots, "body", c), 4 * bodies, "{scenario} {c}: snapshot bodies");
+        assert_eq!(
+            series(&coords, "series", c),
+            d,
+            "{scenario} {c}: coordinate panels"
+        );
+        assert_eq!(
+            series(&torques, "series", c),
+            d,
+            "{scenario} {c}: torque panels"
+        );
+        assert_eq!(
+            series(&energies, "series", c),
+            3,
+            "{scenario} {c}: energy panels"
+        );
+        assert_eq!(
+            series(&snapshots, "body", c),
+            4 * bodies,
+            "{scenario} {c}: snapshot bodies"
+        );
         let anim = figure(&format!("animation_{c}"));
-        assert_eq!(series(&anim, "body", c), bodies, "{scenario} {c}: animated bodies");
+        assert_eq!(
+            series(&anim, "body", c),
+            bodies,
+            "{scenario} {c}: animated bodies"
+        );
         assert_eq!(
             anim.matches("<animate ").count(),
             bodies,
@@ -92,7 +112,10 @@ fn compare(scenario: &str) {
     }
     // Panel titles: one per coordinate.
     for name in &first.joints {
-        assert!(coords.contains(&format!("({name})")), "{scenario}: panel of {name}");
+        assert!(
+            coords.contains(&format!("({name})")),
+            "{scenario}: panel of {name}"
+        );
     }
     // Units by kind: lengths in m and forces in N exactly when the model has a free joint.
     let lengths = first
@@ -100,16 +123,35 @@ fn compare(scenario: &str) {
         .iter()
         .filter(|k| **k == dmocc::report::model_data::CoordinateKind::Length)
         .count();
-    assert_eq!(text_lines(&coords, " [m]"), lengths, "{scenario}: length panels");
-    assert_eq!(text_lines(&torques, " [N]"), lengths, "{scenario}: force panels");
-    assert_eq!(text_lines(&coords, " [rad]"), d - lengths, "{scenario}: angle panels");
-    assert_eq!(text_lines(&torques, " [N m]"), d - lengths, "{scenario}: torque panels");
+    assert_eq!(
+        text_lines(&coords, " [m]"),
+        lengths,
+        "{scenario}: length panels"
+    );
+    assert_eq!(
+        text_lines(&torques, " [N]"),
+        lengths,
+        "{scenario}: force panels"
+    );
+    assert_eq!(
+        text_lines(&coords, " [rad]"),
+        d - lengths,
+        "{scenario}: angle panels"
+    );
+    assert_eq!(
+        text_lines(&torques, " [N m]"),
+        d - lengths,
+        "{scenario}: torque panels"
+    );
     // Point paths: one series per point and projection.
     let points = first.points.len();
     if points > 0 {
         let paths = figure("point_paths");
         let projections = text_lines(&paths, " projection");
-        assert!((1..=3).contains(&projections), "{scenario}: {projections} projections");
+        assert!(
+            (1..=3).contains(&projections),
+            "{scenario}: {projections} projections"
+        );
         for s in &solutions {
             assert_eq!(
                 series(&paths, "series", &s.criterion),
@@ -121,7 +163,11 @@ fn compare(scenario: &str) {
     }
     // The spiral comparison and the paper's column only where the scenario asks.
     let spiral = first.report.spiral.is_some();
-    assert_eq!(out.join("tip_paths.svg").exists(), spiral, "{scenario}: tip_paths");
+    assert_eq!(
+        out.join("tip_paths.svg").exists(),
+        spiral,
+        "{scenario}: tip_paths"
+    );
     assert_eq!(html.contains("id=\"table2\""), spiral, "{scenario}: table2");
     assert_eq!(
         html.contains("paper Table 2"),
@@ -131,7 +177,11 @@ fn compare(scenario: &str) {
     if spiral {
         let tips = figure("tip_paths");
         for s in &solutions {
-            assert_eq!(series(&tips, "spiral", &s.criterion), 1, "{scenario}: spiral");
+            assert_eq!(
+                series(&tips, "spiral", &s.criterion),
+                1,
+                "{scenario}: spiral"
+            );
         }
     } else {
         assert!(
@@ -143,7 +193,11 @@ fn compare(scenario: &str) {
     let notes: Vec<&str> = stderr.lines().filter(|l| l.starts_with("note: ")).collect();
     let ok_status = solutions.iter().all(|s| s.status == "Solve_Succeeded");
     if ok_status {
-        assert_eq!(code, if notes.is_empty() { 0 } else { 10 }, "{scenario}: {stderr}");
+        assert_eq!(
+            code,
+            if notes.is_empty() { 0 } else { 10 },
+            "{scenario}: {stderr}"
+        );
     }
     let figures_left_out = html.matches("class=\"omitted\"").count();
     let criteria_left_out = html.matches(" left out</td>").count();

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The index-finger DMOCC problem of ../shared/spec/index-finger-dmocc.md in CasADi.
+"""The index-finger DMOCC problem of docs/index_finger.md in CasADi.
 
 The same discrete problem as dmocc builds (spec sections 1-3): director coordinates
 q = F(u) in R^36 (absolute nodal reparametrisation of the planar finger), the midpoint

@@ -45,7 +45,9 @@ pub fn run(a: CompareArgs) -> u8 {
                     Err(e) => skipped.push((c.to_string(), e)),
                     Ok(_) if redundant && !REDUNDANT_CRITERIA.contains(&c) => skipped.push((
                         c.to_string(),
-                        format!("the redundant transcription evaluates {REDUNDANT_CRITERIA:?} only"),
+                        format!(
+                            "the redundant transcription evaluates {REDUNDANT_CRITERIA:?} only"
+                        ),
                     )),
                     Ok(_) => names.push(c.to_string()),
                 }

@@ -25,6 +25,32 @@ pub struct BodyId(Option<usize>);
 /// The fixed base.
 pub const BASE: BodyId = BodyId(None);
 
+impl BodyId {
+    /// The body's index in the built system (None for [`BASE`]).
+    pub fn index(self) -> Option<usize> {
+        self.0
+    }
+}
+
+/// A body named by a [`BodyId`] of the [`SystemBuilder`] or by its index in the system:
+/// what `ProblemBuilder` takes wherever it names a body.
+pub trait BodyRef {
+    /// The body's index (None for the base).
+    fn body_index(&self) -> Option<usize>;
+}
+
+impl BodyRef for BodyId {
+    fn body_index(&self) -> Option<usize> {
+        self.0
+    }
+}
+
+impl BodyRef for usize {
+    fn body_index(&self) -> Option<usize> {
+        Some(*self)
+    }
+}
+
 /// Collects bodies and joints; [`SystemBuilder::build`] checks them into a
 /// [`MultibodySystem`].
 #[derive(Clone, Debug)]
@@ -112,6 +138,23 @@ impl SystemBuilder {
             second: Vector3::from(second),
         };
         self.joint(name, kind, parent, child)
+    }
+
+    /// A spherical joint (any rotation about the joint point; three rotation-vector
+    /// coordinates).
+    pub fn spherical(&mut self, name: &str, parent: BodyId, child: BodyId) -> usize {
+        self.joint(name, JointKind::Spherical, parent, child)
+    }
+
+    /// A fixed joint (the child welded to the parent; no coordinate).
+    pub fn fixed(&mut self, name: &str, parent: BodyId, child: BodyId) -> usize {
+        self.joint(name, JointKind::Fixed, parent, child)
+    }
+
+    /// A free joint (translation of the joint point in the parent's frame \[m\], then a
+    /// rotation vector \[rad\]; six coordinates).
+    pub fn free(&mut self, name: &str, parent: BodyId, child: BodyId) -> usize {
+        self.joint(name, JointKind::Free, parent, child)
     }
 
     /// Sets where joint `joint` sits on its parent and on its child (geometry frames).

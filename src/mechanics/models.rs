@@ -1,4 +1,4 @@
-//! Ready-made systems: the canonical index finger of `../shared/spec/index-finger-dmocc.md`
+//! Ready-made systems: the canonical index finger of `docs/index_finger.md`
 //! and small classics used in tests and examples.
 use super::body::RigidBody;
 use super::joint::{Joint, JointKind};
@@ -46,7 +46,7 @@ pub fn planar_chain(
     MultibodySystem::new(bodies, joints, gravity).expect("a chain is a tree")
 }
 
-/// The canonical index finger (spec section 1): proximal and medial phalanges as solid
+/// The canonical index finger (docs/index_finger.md section 1): proximal and medial phalanges as solid
 /// cylinders, the distal one a solid cone with its base at the DIP joint, revolute MCP,
 /// PIP and DIP joints about x, gravity 9.81 m/s^2 along -z.
 pub fn index_finger() -> MultibodySystem {

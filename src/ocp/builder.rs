@@ -1,7 +1,10 @@
 //! Building an optimal control problem in code, with the defaults of the scenario files:
 //! start and end at rest, no bounds, no target until one is given.
 use super::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
-use super::problem::{InitialConfiguration, OptimalControlProblem, ProblemError, Target};
+use super::problem::{
+    InitialConfiguration, OptimalControlProblem, PathConstraint, ProblemError, Target,
+};
+use crate::mechanics::builder::BodyRef;
 use crate::mechanics::{BodyPoint, MultibodySystem};
 use nalgebra::Vector3;
 
@@ -10,6 +13,7 @@ use nalgebra::Vector3;
 pub struct ProblemBuilder {
     problem: OptimalControlProblem,
     criterion: Option<String>,
+    error: Option<String>,
 }
 
 impl ProblemBuilder {
@@ -36,6 +40,7 @@ impl ProblemBuilder {
                 path_constraints: Vec::new(),
             },
             criterion: Some("min_effort".into()),
+            error: None,
         }
     }
 
@@ -51,14 +56,127 @@ impl ProblemBuilder {
         self
     }
 
-    /// A body point (geometry frame of `body`) that must reach `position` \[m\] at t_N.
-    pub fn final_point(mut self, body: usize, point: [f64; 3], position: [f64; 3]) -> Self {
-        let point = BodyPoint::new(&self.problem.system, body, &Vector3::from(point));
-        self.problem.target = Target::Point {
-            point,
-            position: Vector3::from(position),
-        };
+    /// A body point (geometry frame of `body`, a [`crate::mechanics::builder::BodyId`] or an
+    /// index) that must reach `position` \[m\] at t_N. The base names no body: the
+    /// problem's `build` then fails.
+    pub fn final_point(mut self, body: impl BodyRef, point: [f64; 3], position: [f64; 3]) -> Self {
+        match self.point(&body, point) {
+            Some(point) => {
+                self.problem.target = Target::Point {
+                    point,
+                    position: Vector3::from(position),
+                }
+            }
+            None => self.error = Some("final_point: names the base, which does not move".into()),
+        }
         self
+    }
+
+    /// Several body points at once (`[[targets]]`): (body, point, position) each.
+    pub fn final_points<B: BodyRef>(mut self, targets: &[(B, [f64; 3], [f64; 3])]) -> Self {
+        let mut list = Vec::new();
+        for (body, point, position) in targets {
+            match self.point(body, *point) {
+                Some(p) => list.push((p, Vector3::from(*position))),
+                None => {
+                    self.error = Some("final_points: names the base, which does not move".into())
+                }
+            }
+        }
+        self.problem.target = Target::Points(list);
+        self
+    }
+
+    /// The final orientation of `body`'s geometry frame: a rotation by `angle_deg` about
+    /// `axis` (world frame) from the reference orientation.
+    pub fn final_orientation(mut self, body: impl BodyRef, axis: [f64; 3], angle_deg: f64) -> Self {
+        let axis = Vector3::from(axis);
+        match body.body_index() {
+            Some(k) if axis.norm() > 0.0 => {
+                let rotation = crate::mechanics::kinematics::axis_rotation::<f64>(
+                    &axis.normalize(),
+                    angle_deg.to_radians(),
+                );
+                self.problem.target = Target::Orientation { body: k, rotation };
+            }
+            _ => self.error = Some("final_orientation: needs a body and a non-zero axis".into()),
+        }
+        self
+    }
+
+    /// u_0 free within the joint bounds (the initial angles are then the start value).
+    pub fn initial_free(mut self) -> Self {
+        self.problem.initial.free = true;
+        self
+    }
+
+    /// The initial momentum pi_0 \[N m s\]: Some(values), or None for free.
+    pub fn initial_momentum(mut self, pi: Option<Vec<f64>>) -> Self {
+        self.problem.initial_momentum = pi;
+        self
+    }
+
+    /// The final momentum pi_N \[N m s\]: Some(values), or None for free.
+    pub fn final_momentum(mut self, pi: Option<Vec<f64>>) -> Self {
+        self.problem.final_momentum = pi;
+        self
+    }
+
+    /// A workspace half-space at every node: normal . x >= offset for the body point
+    /// (`[[path_constraints]]` with `normal` and `offset`).
+    pub fn half_space(
+        mut self,
+        body: impl BodyRef,
+        point: [f64; 3],
+        normal: [f64; 3],
+        offset: f64,
+    ) -> Self {
+        let n = Vector3::from(normal);
+        let norm = n.norm();
+        match self.point(&body, point) {
+            Some(point) if norm > 0.0 => self.problem.path_constraints.push(PathConstraint {
+                point,
+                direction: n / norm,
+                lower: offset / norm,
+                upper: f64::INFINITY,
+            }),
+            _ => self.error = Some("half_space: needs a body and a non-zero normal".into()),
+        }
+        self
+    }
+
+    /// A workspace box at every node: lower <= x <= upper componentwise (infinite sides
+    /// allowed), as `[[path_constraints]]` with `lower` and `upper`.
+    pub fn point_box(
+        mut self,
+        body: impl BodyRef,
+        point: [f64; 3],
+        lower: [f64; 3],
+        upper: [f64; 3],
+    ) -> Self {
+        let Some(p) = self.point(&body, point) else {
+            self.error = Some("point_box: names the base, which does not move".into());
+            return self;
+        };
+        for a in 0..3 {
+            if lower[a].is_finite() || upper[a].is_finite() {
+                let mut e = Vector3::zeros();
+                e[a] = 1.0;
+                self.problem.path_constraints.push(PathConstraint {
+                    point: p.clone(),
+                    direction: e,
+                    lower: lower[a],
+                    upper: upper[a],
+                });
+            }
+        }
+        self
+    }
+
+    fn point(&self, body: &impl BodyRef, point: [f64; 3]) -> Option<BodyPoint> {
+        let k = body.body_index()?;
+        (k < self.problem.system.bodies().len())
+            .then(|| BodyPoint::new(&self.problem.system, k, &Vector3::from(point)))
     }
 
     /// Bounds of every joint angle \[deg\], one (lower, upper) per degree of freedom.
@@ -91,11 +209,11 @@ impl ProblemBuilder {
 
     /// Checks and returns the problem.
     pub fn build(mut self) -> Result<OptimalControlProblem, ProblemError> {
+        if let Some(e) = self.error.take() {
+            return Err(ProblemError::Invalid(e));
+        }
         if let Some(name) = &self.criterion {
-            let point = match &self.problem.target {
-                Target::Point { point, .. } => Some(point),
-                _ => None,
-            };
+            let point = self.problem.target.first_point();
             let term = criterion_by_name(name, point).ok_or_else(|| {
                 ProblemError::Invalid(format!("`{name}` is not a criterion here; use one of {CRITERION_NAMES:?} (the jerk criteria need a point target)"))
             })?;
@@ -103,5 +221,17 @@ impl ProblemBuilder {
         }
         self.problem.validate()?;
         Ok(self.problem)
+    }
+}
+
+impl OptimalControlProblem {
+    /// Solves the problem without a progress closure (one start from the default guess
+    /// with `options`, the reduced or redundant transcription as `options` says):
+    /// `problem.solve(&SolveOptions::default())`.
+    pub fn solve(
+        &self,
+        options: &super::solve::SolveOptions,
+    ) -> Result<super::solve::OcpSolution, super::solve::SolveError> {
+        super::solve::solve(self, None, options, &mut |_, _| true)
     }
 }

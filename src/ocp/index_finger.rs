@@ -1,4 +1,4 @@
-//! The canonical index-finger problem of `../shared/spec/index-finger-dmocc.md` in code
+//! The canonical index-finger problem of `docs/index_finger.md` in code
 //! (the scenario files under `scenarios/index_finger/` describe the same problem).
 use super::criteria::{criterion_by_name, Criterion};
 use super::problem::{InitialConfiguration, OptimalControlProblem, Target};
@@ -6,7 +6,7 @@ use crate::mechanics::models::{fingertip, index_finger};
 use crate::mechanics::BodyPoint;
 use nalgebra::Vector3;
 
-/// Final fingertip location \[m\] (spec section 3).
+/// Final fingertip location \[m\] (docs/index_finger.md section 3).
 pub const FINGER_TARGET: [f64; 3] = [0.0, 0.049, 0.04];
 /// Joint-angle bounds \[deg\]: MCP -45..45, PIP 0..100, DIP 0..70.
 pub const FINGER_JOINT_BOUNDS_DEG: [(f64, f64); 3] = [(-45.0, 45.0), (0.0, 100.0), (0.0, 70.0)];

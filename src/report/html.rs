@@ -45,12 +45,7 @@ pub struct Figures {
 }
 
 impl Figures {
-    fn add(
-        &mut self,
-        name: &str,
-        caption: String,
-        result: Result<String, FigureError>,
-    ) {
+    fn add(&mut self, name: &str, caption: String, result: Result<String, FigureError>) {
         match result {
             Ok(svg) => self.drawn.push((name.to_string(), caption, svg)),
             Err(e) => self.omitted.push((name.to_string(), e.to_string())),
@@ -83,7 +78,10 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
         );
         f.add(
             "spiral_differences",
-            format!("Absolute radial difference of each path of {} to its spiral along the movement.", sp.point),
+            format!(
+                "Absolute radial difference of each path of {} to its spiral along the movement.",
+                sp.point
+            ),
             figures::spiral_point_differences(solutions),
         );
     } else if legacy && solutions.iter().all(|s| !s.tip.is_empty()) {
@@ -139,7 +137,8 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
     if legacy {
         f.add(
             "snapshots",
-            "Finger configurations at t = 0, T/3, 2T/3 and T (nearest nodes; the paper's Table 3).".into(),
+            "Finger configurations at t = 0, T/3, 2T/3 and T (nearest nodes; the paper's Table 3)."
+                .into(),
             figures::snapshots(solutions, &FINGER_SEGMENT_LENGTHS),
         );
     } else if bodies_missing.is_empty() {
@@ -151,8 +150,11 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
     } else {
         f.omit("snapshots", &format!("solution {}: field `bodies` is empty (written before body skeletons were stored: solve again)", bodies_missing[0].criterion));
     }
-    let with_history: Vec<SolutionFile> =
-        solutions.iter().filter(|s| !s.history.is_empty()).cloned().collect();
+    let with_history: Vec<SolutionFile> = solutions
+        .iter()
+        .filter(|s| !s.history.is_empty())
+        .cloned()
+        .collect();
     for s in solutions.iter().filter(|s| s.history.is_empty()) {
         f.omit(
             &format!("convergence ({})", s.criterion),
@@ -193,20 +195,37 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
     for s in solutions {
         let name = format!("animation_{}", file_safe(&s.criterion));
         if legacy {
-            f.add(&name, format!("Animation of the {} movement.", s.criterion), figures::animation(s, &FINGER_SEGMENT_LENGTHS));
+            f.add(
+                &name,
+                format!("Animation of the {} movement.", s.criterion),
+                figures::animation(s, &FINGER_SEGMENT_LENGTHS),
+            );
         } else if drawn.iter().any(|d| std::ptr::eq(*d, s)) {
-            f.add(&name, format!("Animation of the {} movement.", s.criterion), figures::model_animation(s));
+            f.add(
+                &name,
+                format!("Animation of the {} movement.", s.criterion),
+                figures::model_animation(s),
+            );
         } else {
-            f.omit(&name, &format!("solution {}: field `bodies` is empty", s.criterion));
+            f.omit(
+                &name,
+                &format!("solution {}: field `bodies` is empty", s.criterion),
+            );
         }
     }
     f
 }
 
 fn plane_words(solutions: &[SolutionFile]) -> String {
-    match (&solutions[0].report.plane, figures::drawing_plane(solutions)) {
+    match (
+        &solutions[0].report.plane,
+        figures::drawing_plane(solutions),
+    ) {
         (Some(p), _) => format!("the scenario's {}-{} plane", p.labels[0], p.labels[1]),
-        (None, Some(p)) => format!("the best-fitting plane ({} to the right, {} up)", p.labels[0], p.labels[1]),
+        (None, Some(p)) => format!(
+            "the best-fitting plane ({} to the right, {} up)",
+            p.labels[0], p.labels[1]
+        ),
         (None, None) => "a plane".into(),
     }
 }
@@ -293,7 +312,10 @@ pub fn report_with_omissions(
             Some(sp) => format!("Path of {} and logarithmic spiral", sp.point),
             None => "Fingertip path and logarithmic spiral (Table 2)".to_string(),
         };
-        out.push_str(&format!("<h2 id=\"table2\">{}</h2>\n", escape_html(&heading)));
+        out.push_str(&format!(
+            "<h2 id=\"table2\">{}</h2>\n",
+            escape_html(&heading)
+        ));
         out.push_str(&table2_table(solutions).to_html());
     }
     out.push_str("<h2 id=\"cross\">Cross table of the criteria</h2>\n");

@@ -1,13 +1,13 @@
-//! `solution.json`: a solved (or failed) problem as spec section 5 describes it.
+//! `solution.json`: a solved (or failed) problem as docs/index_finger.md section 5 describes it.
 //!
 //! Numbers are written by serde_json's shortest round-trip formatting and read back with
 //! its exact float parser, so every f64 reads back bit for bit.
 use crate::ipopt::IterationRecord;
+use crate::mechanics::BodyPoint;
 use crate::ocp::checks::Residuals;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
-use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
-use crate::mechanics::BodyPoint;
 use crate::ocp::Iterate;
+use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
 use crate::report::model_data::{
     body_tracks, coordinate_kinds, point_track, potential_energies, target_tracks, BodyTrack,
     CoordinateKind, PointRole, PointTrack, Quality, ReportOptions,

@@ -1,4 +1,4 @@
-//! The fingertip path against a logarithmic spiral (spec section 4, the paper's Table 2).
+//! The fingertip path against a logarithmic spiral (docs/index_finger.md section 4, the paper's Table 2).
 //!
 //! Polar coordinates in the y-z plane with the pole at the MCP joint centre (the origin):
 //! r = sqrt(y^2 + z^2), theta = atan2(z, y) (measured from +y towards +z), unwrapped along

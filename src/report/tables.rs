@@ -109,7 +109,8 @@ pub fn escape_html(s: &str) -> String {
 /// `report.spiral`, or, for files without report options, a fingertip path).
 pub fn wants_spiral(solutions: &[SolutionFile]) -> bool {
     solutions.first().is_some_and(|s| {
-        s.report.spiral.is_some() || (s.report == Default::default() && !s.tip.is_empty() && s.points.is_empty())
+        s.report.spiral.is_some()
+            || (s.report == Default::default() && !s.tip.is_empty() && s.points.is_empty())
     })
 }
 
@@ -140,7 +141,10 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
     let rows = solutions
         .iter()
         .map(|s| {
-            let path = match (&s.report.spiral, crate::report::figures::tip_paths::spiral_inputs("table2", std::slice::from_ref(s))) {
+            let path = match (
+                &s.report.spiral,
+                crate::report::figures::tip_paths::spiral_inputs("table2", std::slice::from_ref(s)),
+            ) {
                 (Some(sp), Ok((p, _))) => {
                     pole = sp.pole_label.clone();
                     Ok(p[0].tip.clone())
@@ -148,16 +152,17 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
                 (Some(_), Err(e)) => Err(e.to_string()),
                 (None, _) => Ok(s.tip.clone()),
             };
-            let (radial, slope) = match path.and_then(|p| spiral_metrics(&p).map_err(|e| e.to_string())) {
-                Ok(m) => (
-                    format!("{:.4}", m.mean_radial_difference),
-                    format!("{:.4}", m.mean_slope_difference),
-                ),
-                Err(e) => {
-                    notes.push(format!("{}: no spiral metrics: {e}", s.criterion));
-                    ("-".into(), "-".into())
-                }
-            };
+            let (radial, slope) =
+                match path.and_then(|p| spiral_metrics(&p).map_err(|e| e.to_string())) {
+                    Ok(m) => (
+                        format!("{:.4}", m.mean_radial_difference),
+                        format!("{:.4}", m.mean_slope_difference),
+                    ),
+                    Err(e) => {
+                        notes.push(format!("{}: no spiral metrics: {e}", s.criterion));
+                        ("-".into(), "-".into())
+                    }
+                };
             let mut row = vec![
                 s.criterion.clone(),
                 s.status.clone(),
@@ -206,7 +211,11 @@ pub fn compared_criteria(solutions: &[SolutionFile]) -> Vec<String> {
             out.push(s.criterion.clone());
         }
     }
-    if !out.is_empty() && out.iter().all(|c| solutions.iter().all(|s| s.criteria.contains_key(c))) {
+    if !out.is_empty()
+        && out
+            .iter()
+            .all(|c| solutions.iter().all(|s| s.criteria.contains_key(c)))
+    {
         out
     } else {
         PAPER_CRITERIA.iter().map(|c| c.to_string()).collect()

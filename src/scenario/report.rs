@@ -140,10 +140,7 @@ pub fn report_settings(scenario: &Scenario) -> Result<ReportSettings, ScenarioEr
             ScenarioError::invalid(
                 file,
                 field,
-                format!(
-                    "no body `{name}` (fix: name one of {})",
-                    names.join(", ")
-                ),
+                format!("no body `{name}` (fix: name one of {})", names.join(", ")),
             )
         })
     };
@@ -180,7 +177,10 @@ pub fn report_settings(scenario: &Scenario) -> Result<ReportSettings, ScenarioEr
             Some(x) => finite(&f("point"), x)?,
             None => distal_end(k),
         };
-        if points.iter().any(|(n, _): &(String, BodyPoint)| *n == p.name) {
+        if points
+            .iter()
+            .any(|(n, _): &(String, BodyPoint)| *n == p.name)
+        {
             return Err(ScenarioError::invalid(
                 file,
                 f("name"),
@@ -312,7 +312,10 @@ impl ProjectionPlane {
         Some(ProjectionPlane {
             e1: e1.into(),
             e2: e2.into(),
-            labels: [format!("along {}", fmt_dir(&e1)), format!("along {}", fmt_dir(&e2))],
+            labels: [
+                format!("along {}", fmt_dir(&e1)),
+                format!("along {}", fmt_dir(&e2)),
+            ],
         })
     }
 
@@ -362,7 +365,10 @@ impl ProjectionPlane {
         Some(ProjectionPlane {
             e1: e1.into(),
             e2: e2.into(),
-            labels: [format!("along {}", fmt_dir(&e1)), format!("along {}", fmt_dir(&e2))],
+            labels: [
+                format!("along {}", fmt_dir(&e1)),
+                format!("along {}", fmt_dir(&e2)),
+            ],
         })
     }
 
@@ -410,4 +416,3 @@ impl ReportOptions {
         self.label.as_deref().unwrap_or("model")
     }
 }
-

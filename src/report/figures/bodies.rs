@@ -36,7 +36,9 @@ fn check(figure: &str, s: &SolutionFile) -> Result<(), FigureError> {
     }
     for b in &s.bodies {
         if b.points.len() != s.t.len()
-            || b.points.iter().any(|r| r.is_empty() || r.len() != b.points[0].len())
+            || b.points
+                .iter()
+                .any(|r| r.is_empty() || r.len() != b.points[0].len())
             || b.points.iter().flatten().flatten().any(|v| !v.is_finite())
         {
             return Err(FigureError::field(
@@ -147,11 +149,7 @@ fn scale_bar(out: &mut String, fit: &Fit, plane: &ProjectionPlane, x: f64, y: f6
     );
 }
 
-fn projected(
-    s: &SolutionFile,
-    plane: &ProjectionPlane,
-    n: usize,
-) -> Vec<Vec<(f64, f64)>> {
+fn projected(s: &SolutionFile, plane: &ProjectionPlane, n: usize) -> Vec<Vec<(f64, f64)>> {
     s.bodies
         .iter()
         .map(|b| b.points[n].iter().map(|p| plane.project(p)).collect())
@@ -167,11 +165,19 @@ pub fn model_snapshots(solutions: &[SolutionFile]) -> Result<String, FigureError
         check(SNAPSHOTS, s)?;
     }
     let plane = drawing_plane(solutions).ok_or_else(|| {
-        FigureError::field(SNAPSHOTS, &solutions[0], "bodies", "has no points to fit a plane to".into())
+        FigureError::field(
+            SNAPSHOTS,
+            &solutions[0],
+            "bodies",
+            "has no points to fit a plane to".into(),
+        )
     })?;
     let nodes: Vec<[usize; 4]> = solutions
         .iter()
-        .map(|s| snapshot_nodes(&s.t).ok_or_else(|| FigureError::field(SNAPSHOTS, s, "t", "is empty".into())))
+        .map(|s| {
+            snapshot_nodes(&s.t)
+                .ok_or_else(|| FigureError::field(SNAPSHOTS, s, "t", "is empty".into()))
+        })
         .collect::<Result<_, _>>()?;
     let cells: Vec<Vec<Vec<Vec<(f64, f64)>>>> = solutions
         .iter()
@@ -184,7 +190,15 @@ pub fn model_snapshots(solutions: &[SolutionFile]) -> Result<String, FigureError
         .filter_map(|p| p.target.as_ref().map(|t| plane.project(t)))
         .collect();
     let (label_w, top, cell_w, cell_h, bottom) = (140.0, 60.0, 162.0, 150.0, 40.0);
-    let all = || cells.iter().flatten().flatten().flatten().copied().chain(targets.iter().copied());
+    let all = || {
+        cells
+            .iter()
+            .flatten()
+            .flatten()
+            .flatten()
+            .copied()
+            .chain(targets.iter().copied())
+    };
     let fit = Fit::new(all(), cell_w - 10.0, cell_h - 10.0);
     let span = (cell_w - 10.0) / fit.scale;
     let width = FIGURE_WIDTH as f64;
@@ -262,9 +276,15 @@ pub fn model_animation(solution: &SolutionFile) -> Result<String, FigureError> {
     let s = solution;
     check(ANIMATION, s)?;
     let plane = drawing_plane(std::slice::from_ref(s)).ok_or_else(|| {
-        FigureError::field(ANIMATION, s, "bodies", "has no points to fit a plane to".into())
+        FigureError::field(
+            ANIMATION,
+            s,
+            "bodies",
+            "has no points to fit a plane to".into(),
+        )
     })?;
-    let frames: Vec<Vec<Vec<(f64, f64)>>> = (0..s.t.len()).map(|n| projected(s, &plane, n)).collect();
+    let frames: Vec<Vec<Vec<(f64, f64)>>> =
+        (0..s.t.len()).map(|n| projected(s, &plane, n)).collect();
     let traces: Vec<Vec<(f64, f64)>> = s
         .points
         .iter()
@@ -291,7 +311,10 @@ pub fn model_animation(solution: &SolutionFile) -> Result<String, FigureError> {
     let (t0, t1) = (s.t[0], *s.t.last().expect("checked"));
     let dur = if t1 > t0 { t1 - t0 } else { 1.0 };
     let key_attr = if s.t.len() >= 2 && t1 > t0 {
-        let mut k: Vec<String> = s.t.iter().map(|t| format!("{:.6}", (t - t0) / dur)).collect();
+        let mut k: Vec<String> =
+            s.t.iter()
+                .map(|t| format!("{:.6}", (t - t0) / dur))
+                .collect();
         k[0] = "0".into();
         *k.last_mut().expect("non-empty") = "1".into();
         format!(" keyTimes=\"{}\"", k.join(";"))

@@ -12,7 +12,10 @@ pub(crate) fn kind(s: &SolutionFile, i: usize) -> CoordinateKind {
 }
 
 /// Checks that every solution has the first one's coordinates.
-pub(crate) fn same_coordinates(figure: &str, solutions: &[SolutionFile]) -> Result<(), FigureError> {
+pub(crate) fn same_coordinates(
+    figure: &str,
+    solutions: &[SolutionFile],
+) -> Result<(), FigureError> {
     let joints = &solutions[0].joints;
     for s in solutions {
         if s.joints != *joints {

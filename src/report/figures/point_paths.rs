@@ -18,9 +18,11 @@ const PANEL_HEIGHT: u32 = 520;
 /// planar-degenerate motion), the one of largest spread.
 pub fn projections_showing(points: &[[f64; 3]]) -> Vec<ProjectionPlane> {
     let extent = |a: usize| {
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-            (l.min(p[a]), h.max(p[a]))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[a]), h.max(p[a]))
+            });
         if hi >= lo {
             hi - lo
         } else {
@@ -53,7 +55,11 @@ pub fn projections_showing(points: &[[f64; 3]]) -> Vec<ProjectionPlane> {
 /// target a cross, the point's name at its end.
 pub fn point_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     require(FIGURE, solutions)?;
-    let names: Vec<&str> = solutions[0].points.iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = solutions[0]
+        .points
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
     if names.is_empty() {
         return Err(FigureError::field(
             FIGURE,
@@ -64,7 +70,9 @@ pub fn point_paths(solutions: &[SolutionFile]) -> Result<String, FigureError> {
     }
     for s in solutions {
         for p in &s.points {
-            if p.positions.len() != s.t.len() || p.positions.iter().flatten().any(|v| !v.is_finite()) {
+            if p.positions.len() != s.t.len()
+                || p.positions.iter().flatten().any(|v| !v.is_finite())
+            {
                 return Err(FigureError::field(
                     FIGURE,
                     s,

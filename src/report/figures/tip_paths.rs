@@ -45,17 +45,35 @@ pub fn spiral_inputs(
     let mut labels = None;
     for s in solutions {
         let spiral = s.report.spiral.as_ref().ok_or_else(|| {
-            FigureError::field(figure, s, "report.spiral", "is missing (the scenario asks for no log-spiral comparison)".into())
+            FigureError::field(
+                figure,
+                s,
+                "report.spiral",
+                "is missing (the scenario asks for no log-spiral comparison)".into(),
+            )
         })?;
-        let track = s.points.iter().find(|p| p.name == spiral.point).ok_or_else(|| {
-            FigureError::field(figure, s, "points", format!("has no path of `{}`", spiral.point))
-        })?;
+        let track = s
+            .points
+            .iter()
+            .find(|p| p.name == spiral.point)
+            .ok_or_else(|| {
+                FigureError::field(
+                    figure,
+                    s,
+                    "points",
+                    format!("has no path of `{}`", spiral.point),
+                )
+            })?;
         let mut t = s.clone();
         t.tip = track
             .positions
             .iter()
             .map(|p| {
-                let d = [p[0] - spiral.pole[0], p[1] - spiral.pole[1], p[2] - spiral.pole[2]];
+                let d = [
+                    p[0] - spiral.pole[0],
+                    p[1] - spiral.pole[1],
+                    p[2] - spiral.pole[2],
+                ];
                 let (a, b) = spiral.plane.project(&d);
                 vec![0.0, a, b]
             })
@@ -107,7 +125,10 @@ pub fn spiral_point_differences(solutions: &[SolutionFile]) -> Result<String, Fi
     spiral_differences_labelled(&projected, &labels)
 }
 
-fn tip_paths_labelled(solutions: &[SolutionFile], labels: &SpiralLabels) -> Result<String, FigureError> {
+fn tip_paths_labelled(
+    solutions: &[SolutionFile],
+    labels: &SpiralLabels,
+) -> Result<String, FigureError> {
     require(PATHS, solutions)?;
     let all: Vec<SpiralMetrics> = solutions
         .iter()
@@ -135,7 +156,10 @@ fn tip_paths_labelled(solutions: &[SolutionFile], labels: &SpiralLabels) -> Resu
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled(
-                &format!("{} paths and their logarithmic spirals", capitalised(&labels.point)),
+                &format!(
+                    "{} paths and their logarithmic spirals",
+                    capitalised(&labels.point)
+                ),
                 (FONT, 22),
             )
             .map_err(|e| err(&e))?;
@@ -194,8 +218,11 @@ fn tip_paths_labelled(solutions: &[SolutionFile], labels: &SpiralLabels) -> Resu
         let first = &paths[0];
         let start = first[0];
         let target = *first.last().expect("at least two nodes");
-        let marks: [(&str, (f64, f64)); 3] =
-            [(labels.pole.as_str(), (0.0, 0.0)), ("start", start), ("target", target)];
+        let marks: [(&str, (f64, f64)); 3] = [
+            (labels.pole.as_str(), (0.0, 0.0)),
+            ("start", start),
+            ("target", target),
+        ];
         for (label, p) in marks {
             chart
                 .draw_series(std::iter::once(Circle::new(p, 5, BLACK.filled())))
@@ -216,7 +243,10 @@ fn tip_paths_labelled(solutions: &[SolutionFile], labels: &SpiralLabels) -> Resu
         chart
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
             .map_err(|e| err(&e))?
-            .label(format!("thin lines: reference spirals (pole at the {})", labels.pole))
+            .label(format!(
+                "thin lines: reference spirals (pole at the {})",
+                labels.pole
+            ))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
         chart
             .configure_series_labels()
@@ -259,7 +289,10 @@ fn spiral_differences_labelled(
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("Radial difference of the {} path to its spiral", labels.point),
+                format!(
+                    "Radial difference of the {} path to its spiral",
+                    labels.point
+                ),
                 (FONT, 22),
             )
             .margin(15)

@@ -23,7 +23,10 @@ pub fn joint_torques(solutions: &[SolutionFile]) -> Result<String, FigureError> 
         ));
     }
     for s in solutions {
-        if s.tau.is_empty() || s.t.len() != s.tau.len() + 1 || s.tau.iter().any(|r| r.len() != joints.len()) {
+        if s.tau.is_empty()
+            || s.t.len() != s.tau.len() + 1
+            || s.tau.iter().any(|r| r.len() != joints.len())
+        {
             return Err(FigureError::field(
                 FIGURE,
                 s,
