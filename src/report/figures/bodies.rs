@@ -9,6 +9,9 @@ use crate::report::tables::escape_html;
 use std::fmt::Write;
 
 const SNAPSHOTS: &str = "snapshots";
+
+/// Every body's projected skeleton at one node.
+type Frame = Vec<Vec<(f64, f64)>>;
 const ANIMATION: &str = "animation";
 
 /// The plane of the drawings: the first solution's `report.plane`, else the best-fitting
@@ -179,7 +182,7 @@ pub fn model_snapshots(solutions: &[SolutionFile]) -> Result<String, FigureError
                 .ok_or_else(|| FigureError::field(SNAPSHOTS, s, "t", "is empty".into()))
         })
         .collect::<Result<_, _>>()?;
-    let cells: Vec<Vec<Vec<Vec<(f64, f64)>>>> = solutions
+    let cells: Vec<Vec<Frame>> = solutions
         .iter()
         .zip(&nodes)
         .map(|(s, ns)| ns.iter().map(|&n| projected(s, &plane, n)).collect())
@@ -283,8 +286,7 @@ pub fn model_animation(solution: &SolutionFile) -> Result<String, FigureError> {
             "has no points to fit a plane to".into(),
         )
     })?;
-    let frames: Vec<Vec<Vec<(f64, f64)>>> =
-        (0..s.t.len()).map(|n| projected(s, &plane, n)).collect();
+    let frames: Vec<Frame> = (0..s.t.len()).map(|n| projected(s, &plane, n)).collect();
     let traces: Vec<Vec<(f64, f64)>> = s
         .points
         .iter()

@@ -354,7 +354,7 @@ pub(crate) fn stacked_panels(
                             [(x0, *value), (x1, *value)],
                             6,
                             4,
-                            BLACK.stroke_width(THRESHOLD_WIDTH).into(),
+                            BLACK.stroke_width(THRESHOLD_WIDTH),
                         ))
                         .map_err(|e| err(&e))?;
                     chart
