@@ -386,7 +386,7 @@ fn fmt_dir(v: &Vector3<f64>) -> String {
 /// The log-spiral comparison a scenario asks for (`[report.spiral]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpiralOptions {
-    /// Name of the followed point (a [`PointTrack`]'s name).
+    /// Name of the followed point (the name of one of the solution file's `points`).
     pub point: String,
     /// The pole \[m\] (world position, fixed).
     pub pole: [f64; 3],
