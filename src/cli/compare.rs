@@ -2,7 +2,8 @@
 use super::output::{load, with_criterion, write_solution};
 use super::progress::{install_interrupt_handler, interrupted, Progress};
 use super::{exit, status_code, Overrides};
-use dmocc::ocp::solve::solve;
+use dmocc::ocp::redundant::REDUNDANT_CRITERIA;
+use dmocc::ocp::solve::{solve, TranscriptionKind};
 use dmocc::ocp::PAPER_CRITERIA;
 use dmocc::report::SolutionFile;
 use std::path::PathBuf;
@@ -37,13 +38,35 @@ pub fn run(a: CompareArgs) -> u8 {
             .clone()
             .unwrap_or_else(|| super::default_out(&base.name));
         let (files, worst) = super::muscles::compare(&base, p, &dir, a.overrides.quiet);
-        let worst = finish_comparison(&base, &dir, &files, worst);
+        let worst = finish_comparison(&base, &dir, &files, &[], worst);
         return worst.max(super::muscles::write_figures(&dir, &files));
     }
-    let names: Vec<String> = a
-        .criteria
-        .clone()
-        .unwrap_or_else(|| PAPER_CRITERIA.iter().map(|s| s.to_string()).collect());
+    let mut skipped: Vec<(String, String)> = Vec::new();
+    let names: Vec<String> = match a.criteria.clone() {
+        Some(list) => list,
+        None => {
+            // The paper's four, but those the model cannot evaluate (the Cartesian jerk
+            // needs a body point) are left out with a line saying why.
+            let mut names = Vec::new();
+            let redundant = base.options.transcription == TranscriptionKind::Redundant;
+            for c in PAPER_CRITERIA {
+                match with_criterion(&base, c) {
+                    Err(e) => skipped.push((c.to_string(), e)),
+                    Ok(_) if redundant && !REDUNDANT_CRITERIA.contains(&c) => skipped.push((
+                        c.to_string(),
+                        format!(
+                            "the redundant transcription evaluates {REDUNDANT_CRITERIA:?} only"
+                        ),
+                    )),
+                    Ok(_) => names.push(c.to_string()),
+                }
+            }
+            names
+        }
+    };
+    for (c, why) in &skipped {
+        eprintln!("note: criterion {c} left out: {why}");
+    }
     let mut scenarios = Vec::new();
     for name in &names {
         let mut s = base.clone();
@@ -108,7 +131,7 @@ pub fn run(a: CompareArgs) -> u8 {
             break;
         }
     }
-    finish_comparison(&base, &dir, &files, worst)
+    finish_comparison(&base, &dir, &files, &skipped, worst)
 }
 
 /// Prints Table 2 and the cross table and writes the figures and the report.
@@ -116,24 +139,42 @@ fn finish_comparison(
     base: &dmocc::scenario::Scenario,
     dir: &std::path::Path,
     files: &[SolutionFile],
+    skipped: &[(String, String)],
     mut worst: u8,
 ) -> u8 {
     say!();
-    say!("{}", dmocc::report::table2(files));
+    if dmocc::report::tables::wants_spiral(files) {
+        say!("{}", dmocc::report::table2(files));
+    }
     say!("{}", dmocc::report::cross_table(files));
-    let parameters = super::output::parameters(base);
+    let mut parameters = super::output::parameters(base);
+    for (c, why) in skipped {
+        parameters.push((format!("criterion {c} left out"), why.clone()));
+    }
+    if files.is_empty() {
+        eprintln!("error: no solution to report on");
+        return worst.max(exit::OTHER);
+    }
     match dmocc::report::write_comparison(
         dir,
         &format!("{}: comparison of criteria", base.name),
         &parameters,
         files,
     ) {
-        Ok(paths) => say!(
-            "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",
-            dir.display(),
-            paths.len(),
-            dir.display()
-        ),
+        Ok(written) => {
+            say!(
+                "wrote {}/<criterion>/solution.json, {} figure and report files, {}/report.html",
+                dir.display(),
+                written.paths.len(),
+                dir.display()
+            );
+            for (figure, why) in &written.omitted {
+                eprintln!("note: {figure} left out: {why}");
+            }
+            if worst == exit::SUCCESS && !(written.omitted.is_empty() && skipped.is_empty()) {
+                worst = exit::REPORT_INCOMPLETE;
+            }
+        }
         Err(e) => {
             eprintln!("error: {e}");
             worst = worst.max(exit::OTHER);

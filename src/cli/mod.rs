@@ -50,6 +50,9 @@ pub mod exit {
     pub const EVALUATION: u8 = 8;
     /// Any other Ipopt failure, or a simulation that did not converge.
     pub const OTHER: u8 = 9;
+    /// Every solve succeeded but the report is incomplete: a figure or criterion was left
+    /// out (the report and the output say which and why).
+    pub const REPORT_INCOMPLETE: u8 = 10;
 }
 
 const EXIT_CODES: &str = "\
@@ -69,6 +72,7 @@ Exit status:
      an output file that cannot be written)
   130  a second Ctrl-C (or SIGTERM) while the first is being handled: quit at once,
      without writing
+ 10  compare/plot: everything solved but a figure or criterion was left out (listed in the report)
 A failed solve still writes its last iterate with its status.";
 
 /// Structure-preserving optimal control of constrained multibody systems (DMOCC).

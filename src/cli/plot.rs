@@ -36,14 +36,23 @@ pub fn run(a: PlotArgs) -> u8 {
             f.criterion = format!("{}_{nth}", names[k]);
         }
     }
-    match dmocc::report::write_figures(&a.out, &drawn) {
-        Ok(paths) => {
-            say!("{}", dmocc::report::table2(&files));
+    match dmocc::report::write_all_figures(&a.out, &drawn) {
+        Ok(written) => {
+            if dmocc::report::tables::wants_spiral(&files) {
+                say!("{}", dmocc::report::table2(&files));
+            }
             say!("{}", dmocc::report::cross_table(&files));
-            for p in paths {
+            for p in &written.paths {
                 say!("wrote {}", p.display());
             }
-            exit::SUCCESS
+            for (figure, why) in &written.omitted {
+                eprintln!("note: {figure} left out: {why}");
+            }
+            if written.omitted.is_empty() {
+                exit::SUCCESS
+            } else {
+                exit::REPORT_INCOMPLETE
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -1,4 +1,4 @@
-//! `solution.json`: a solved (or failed) problem as spec section 5 describes it.
+//! `solution.json`: a solved (or failed) problem as docs/index_finger.md section 5 describes it.
 //!
 //! Numbers are written by serde_json's shortest round-trip formatting and read back with
 //! its exact float parser, so every f64 reads back bit for bit. JSON has no NaN or
@@ -7,9 +7,15 @@
 //! older versions wrote) reads as NaN. See [`numbers`].
 pub use crate::ocp::numbers;
 use crate::ipopt::IterationRecord;
+use crate::mechanics::BodyPoint;
 use crate::ocp::checks::Residuals;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
+use crate::ocp::Iterate;
 use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
+use crate::report::model_data::{
+    body_tracks, coordinate_kinds, point_track, potential_energies, target_tracks, BodyTrack,
+    CoordinateKind, PointRole, PointTrack, Quality, ReportOptions,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -185,6 +191,22 @@ pub struct SolutionFile {
     /// Largest residuals of the muscle rows: torque, activation, initial_activation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub muscle_residuals: Option<BTreeMap<String, f64>>,
+    /// The kind of every generalised coordinate (angle or length; empty in older files:
+    /// every coordinate an angle).
+    #[serde(default)]
+    pub coordinate_kinds: Vec<CoordinateKind>,
+    /// The skeleton of every body at every node (for snapshots and animations).
+    #[serde(default)]
+    pub bodies: Vec<BodyTrack>,
+    /// The paths of the target points and of the body points the scenario names.
+    #[serde(default)]
+    pub points: Vec<PointTrack>,
+    /// Potential energy (gravity and springs) at every node \[J\].
+    #[serde(default)]
+    pub potential_energy: Vec<f64>,
+    /// The scenario's report options (`[report]`).
+    #[serde(default)]
+    pub report: ReportOptions,
 }
 
 impl SolutionFile {
@@ -280,7 +302,35 @@ impl SolutionFile {
             norm_fibre_length: None,
             norm_fibre_velocity: None,
             muscle_residuals: None,
+            coordinate_kinds: coordinate_kinds(&problem.system),
+            bodies: body_tracks(&problem.system, it),
+            points: target_tracks(problem, it),
+            potential_energy: potential_energies(&problem.system, it),
+            report: ReportOptions::default(),
         }
+    }
+
+    /// The file with the scenario's report options and the paths of the body points it
+    /// names (`points`: (name, point) pairs) added.
+    pub fn with_report(
+        mut self,
+        problem: &OptimalControlProblem,
+        trajectory: &Iterate,
+        options: ReportOptions,
+        points: &[(String, BodyPoint)],
+    ) -> Self {
+        for (name, point) in points {
+            self.points.push(point_track(
+                &problem.system,
+                name,
+                PointRole::Named,
+                point,
+                None,
+                trajectory,
+            ));
+        }
+        self.report = options;
+        self
     }
 
     /// Writes the file atomically (a temporary file renamed into place).

@@ -34,6 +34,8 @@ pub struct Scenario {
     pub spec: ScenarioFile,
     /// The muscle-driven problem, when the file has `[[muscles]]` (its base is `problem`).
     pub muscles: Option<crate::ocp::muscle_driven::MuscleDrivenProblem>,
+    /// The `[report]` options and named body points.
+    pub report: super::report::ReportSettings,
 }
 
 struct Ctx<'a> {
@@ -860,7 +862,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         }
     }
     let muscles = super::muscles::convert_muscles(file, &spec, &problem, &dof_names)?;
-    Ok(Scenario {
+    let mut scenario = Scenario {
         muscles,
         name: spec.name.clone().unwrap_or_else(|| {
             std::path::Path::new(file)
@@ -875,7 +877,10 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         options,
         point,
         spec,
-    })
+        report: Default::default(),
+    };
+    scenario.report = super::report::report_settings(&scenario)?;
+    Ok(scenario)
 }
 
 /// A fixed initial posture must satisfy every path constraint (the rows hold at n = 1..N,

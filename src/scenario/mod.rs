@@ -8,6 +8,7 @@ pub mod input;
 pub mod muscles;
 pub mod overrides;
 pub mod probe;
+pub mod report;
 pub mod schema;
 
 pub use convert::{convert, Scenario};

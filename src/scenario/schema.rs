@@ -49,6 +49,10 @@ pub struct ScenarioFile {
     /// Reserve torques of a muscle-driven model.
     #[serde(default)]
     pub reserves: Option<super::muscles::ReservesSpec>,
+    /// What the reports draw beyond what every model gets (`[report]`, see
+    /// [`super::report`]).
+    #[serde(default)]
+    pub report: Option<super::report::ReportSpec>,
 }
 
 /// A rigid body.

@@ -126,6 +126,11 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
         norm_fibre_length: None,
         norm_fibre_velocity: None,
         muscle_residuals: None,
+        coordinate_kinds: Vec::new(),
+        bodies: Vec::new(),
+        points: Vec::new(),
+        potential_energy: Vec::new(),
+        report: Default::default(),
     }
 }
 
