@@ -417,9 +417,7 @@ impl Problem for LiftedJerk {
         // k_s ~ dt^3 j_s is tiny and its objective curvature 2 w / dt^5 huge: Ipopt works
         // with dt^(-5/2) k_s, whose curvature is O(w), so that the KKT matrix stays balanced
         // on fine grids.
-        let mut variables = inner
-            .variables
-            .unwrap_or_else(|| vec![1.0; self.nx_inner]);
+        let mut variables = inner.variables.unwrap_or_else(|| vec![1.0; self.nx_inner]);
         variables.resize(self.num_variables(), self.dt.powf(-2.5));
         Some(Scaling {
             objective: self.objective_scale,

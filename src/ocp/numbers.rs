@@ -111,16 +111,11 @@ pub mod rows {
 pub mod map {
     use super::*;
     /// Writes the map.
-    pub fn serialize<S: Serializer>(
-        m: &BTreeMap<String, f64>,
-        s: S,
-    ) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer>(m: &BTreeMap<String, f64>, s: S) -> Result<S::Ok, S::Error> {
         s.collect_map(m.iter().map(|(k, v)| (k, Num(*v))))
     }
     /// Reads the map.
-    pub fn deserialize<'de, D: Deserializer<'de>>(
-        d: D,
-    ) -> Result<BTreeMap<String, f64>, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, f64>, D::Error> {
         Ok(BTreeMap::<String, Num>::deserialize(d)?
             .into_iter()
             .map(|(k, n)| (k, n.0))

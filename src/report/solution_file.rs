@@ -5,16 +5,16 @@
 //! infinity: those are written as the strings `"NaN"`, `"inf"` and `"-inf"` (as Rust
 //! prints them, and as trajectory.csv holds them) and read back as such; `null` (what
 //! older versions wrote) reads as NaN. See [`numbers`].
-pub use crate::ocp::numbers;
 use crate::ipopt::IterationRecord;
 use crate::mechanics::BodyPoint;
 use crate::ocp::checks::Residuals;
+pub use crate::ocp::numbers;
 use crate::ocp::solve::{evaluate_criteria, OcpSolution};
 use crate::ocp::Iterate;
 use crate::ocp::{OptimalControlProblem, CRITERION_NAMES};
 use crate::report::model_data::{
     body_tracks, coordinate_kinds, point_track, potential_energies, target_tracks, BodyTrack,
-    CoordinateKind, PointRole, PointTrack, Quality, ReportOptions,
+    CoordinateKind, PointRole, PointTrack, ReportOptions,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -133,6 +133,12 @@ pub fn muscle_figure(
             log_y: false,
             x_integer: false,
             series,
+            // The ranges the normalised fibre states should keep.
+            thresholds: match which {
+                MuscleSeries::FibreLength => vec![(0.2, "0.2".into()), (1.8, "1.8".into())],
+                MuscleSeries::FibreVelocity => vec![(-1.0, "-1".into()), (1.0, "1".into())],
+                _ => Vec::new(),
+            },
         });
     }
     stacked_panels(which.figure(), which.title(), &panels, 220, &with).map(Some)
