@@ -109,6 +109,11 @@ pub fn run(a: CompareArgs) -> u8 {
                     sol.starts.reached_best,
                     sol.starts.tried
                 );
+                say!(
+                    "{:<20} {}",
+                    "",
+                    dmocc::report::quality_summary::quality_line(&sol.quality)
+                );
                 files.push(f);
             }
             Err(e) => {

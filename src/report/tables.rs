@@ -136,6 +136,7 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
     if paper {
         headers.push("paper Table 2 [m]".into());
     }
+    headers.push("resolved at this N".into());
     let mut notes = Vec::new();
     let mut pole = "MCP joint".to_string();
     let rows = solutions
@@ -179,6 +180,9 @@ pub fn table2_table(solutions: &[SolutionFile]) -> Table {
                         .unwrap_or_else(|| "-".into()),
                 );
             }
+            row.push(crate::report::quality_summary::resolution_cell(
+                s.quality.as_ref(),
+            ));
             row
         })
         .collect();
