@@ -236,7 +236,7 @@ fn an_interrupted_sweep_keeps_its_summary_and_the_iterate() {
     let (dir, file) = setup("interrupt");
     let slow = std::fs::read_to_string(&file)
         .unwrap()
-        .replacen("intervals = 10", "intervals = 200", 1)
+        .replacen("intervals = 10", "intervals = 800", 1)
         .replacen("name = \"min_effort\"", "name = \"min_jerk\"", 1);
     std::fs::write(&file, slow).unwrap();
     let out = dir.join("out");
@@ -274,7 +274,7 @@ fn an_interrupted_sweep_keeps_its_summary_and_the_iterate() {
         .join(points(&out).into_iter().next().unwrap());
     let f = dmocc::report::SolutionFile::read(&point.join("solution.json")).unwrap();
     assert_eq!(f.status, "User_Requested_Stop");
-    assert_eq!((f.u.len(), f.tau.len()), (201, 200));
+    assert_eq!((f.u.len(), f.tau.len()), (801, 800));
     assert_eq!(points(&out).len(), 1);
     for d in [&out, &point] {
         for e in std::fs::read_dir(d).unwrap() {

@@ -297,8 +297,11 @@ fn five_thousand_mutants_end_in_ok_or_a_clean_error() {
                     }));
                     let built = built
                         .unwrap_or_else(|_| panic!("mutant {i} panicked building its NLP:\n{m}"));
+                    // A problem whose own scales are not representable is refused when its
+                    // NLP is built, with a clean error.
+                    let refused = matches!(&built, Err(dmocc::ocp::ProblemError::Invalid(e)) if e.contains("representable"));
                     assert!(
-                        built.is_ok(),
+                        built.is_ok() || refused,
                         "mutant {i} parsed but its NLP failed: {built:?}\n{m}"
                     );
                     nlps += 1;
@@ -394,14 +397,16 @@ mod properties {
 
         #[test]
         fn duration_is_accepted_iff_positive_and_finite(x in any_number()) {
+            // ... and within the documented range where the NLP is representable.
             let t = text_with("duration = 1.0", &format!("duration = {}", literal(x)));
+            let (lo, hi) = dmocc::ocp::problem::DURATION_RANGE;
             match scenario::parse(&t, "p.toml") {
                 Ok(s) => {
-                    prop_assert!(x.is_finite() && x > 0.0);
+                    prop_assert!(x.is_finite() && (lo..=hi).contains(&x));
                     prop_assert_eq!(s.problem.duration, x);
                 }
                 Err(e) => {
-                    prop_assert!(!(x.is_finite() && x > 0.0), "{}", e);
+                    prop_assert!(!(x.is_finite() && (lo..=hi).contains(&x)), "{}", e);
                     prop_assert_eq!(e.field(), "time.duration");
                 }
             }

@@ -55,9 +55,12 @@ fn every_scenario_file_is_solved_by_a_test() {
         files,
         [
             "double_pendulum.toml",
+            "double_pendulum_reach_up.toml",
             "five_finger_hand.toml",
             "free_body_reorientation.toml",
             "index_finger.toml",
+            // Solved (min_excitation, min_activation at N = 50 and 100) by tests/muscle_ocp.rs.
+            "index_finger_muscles.toml",
             "index_finger_universal.toml",
             "two_link_arm.toml"
         ],
@@ -230,4 +233,22 @@ fn free_body_reorientation_balances_angular_momentum() {
     println!("orientation error {err:.1e}, centre of mass drift {drift:.1e} m, max |L| {scale:.3e} N m s, balance defect {worst:.1e}");
     assert!(err < 1e-8 && drift < 1e-12 && scale > 1e-3);
     assert!(worst < 1e-12, "{worst:e}");
+}
+
+/// The lower rod's end reaches straight above the hanging chain (a singular start for
+/// inverse kinematics), within the per-step bound, at rest.
+#[test]
+fn double_pendulum_reaches_straight_up() {
+    let (s, sol, r) = solved("scenarios/double_pendulum_reach_up.toml");
+    let tip = tip_path(&s, &sol);
+    let end = tip.last().unwrap();
+    assert!(
+        (end - nalgebra::Vector3::new(0.0, 0.0, 0.95)).norm() < 1e-8,
+        "{end:?} {r:?}"
+    );
+    assert!(sol
+        .quality
+        .max_joint_step
+        .iter()
+        .all(|&d| d <= 30f64.to_radians() * (1.0 + 1e-9)));
 }

@@ -51,6 +51,15 @@ impl<P: Problem> Scaled<P> {
         }
     }
 
+    /// Wraps `inner` as [`Scaled::new`] does, with the variable factors `d` (x~ = d x) in
+    /// place of those of its `scaling()`.
+    pub fn with_variables(inner: P, d: Vec<f64>) -> Self {
+        let mut s = Scaled::new(inner);
+        assert_eq!(d.len(), s.variables.len(), "one factor per variable");
+        s.variables = d;
+        s
+    }
+
     /// The unscaled point x = x~ / d of a scaled one.
     pub fn unscale(&self, x_scaled: &[f64]) -> Vec<f64> {
         x_scaled

@@ -428,6 +428,14 @@ impl Problem for LiftedJerk {
 }
 
 impl LiftedJerk {
+    /// The variable factors of the scaled solve: the transcription's (torques by
+    /// 1/tau_ref) and dt^(-5/2) for the lifted differences.
+    pub fn variable_scaling(&self) -> Vec<f64> {
+        let mut d = self.inner.variable_scaling();
+        d.resize(self.num_variables(), self.dt.powf(-2.5));
+        d
+    }
+
     fn dofs(&self) -> usize {
         self.inner.layout().dofs
     }

@@ -146,9 +146,9 @@ pub struct OptimalControlProblem {
 /// The durations \[s\] for which the NLP is numerically meaningful.
 pub const DURATION_RANGE: (f64, f64) = (1e-9, 1e9);
 
-/// The range of the problem's own scales (the reference torque, the objective at the
-/// start, the system's size) inside which the scaled NLP is representable in f64: squares
-/// and products of its magnitudes neither overflow nor underflow.
+/// The range of the problem's own scales (the reference torque, the system's size; the
+/// criterion's scale within its square) inside which the scaled NLP is representable in
+/// f64: squares and products of its magnitudes neither overflow nor underflow.
 pub const SCALE_RANGE: (f64, f64) = (1e-140, 1e140);
 
 /// The default per-step bound on rotational joint coordinates \[deg\] (see

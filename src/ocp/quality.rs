@@ -97,6 +97,7 @@ pub struct Quality {
     #[serde(default)]
     pub replay_windows: usize,
     /// The per-step bound in force \[deg\] (None: off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_bound_deg: Option<f64>,
     /// Steps (interval, coordinate) at the per-step bound.
     pub step_bound_active: usize,

@@ -25,8 +25,9 @@ pub struct SolveOptions {
     /// Ipopt settings, applied to the scaled NLP (Ipopt sees the problem with the
     /// transcription's scaling already applied, so every tolerance is relative to the
     /// problem's own scales). The defaults of [`SolveOptions::default`]: tol 1e-8 (the jerk
-    /// criteria stall at about 2e-9 scaled dual infeasibility), constr_viol_tol 1e-10,
-    /// nlp_scaling_method none, bound_relax_factor 0 (bounds hold exactly in the result),
+    /// criteria stall at about 2e-9 scaled dual infeasibility), constr_viol_tol 1e-12 (1e-10,
+    /// relative, on the scaled NLP: see [`prescaled_settings`]),
+    /// bound_relax_factor 0 (bounds hold exactly in the result),
     /// mu_strategy adaptive, max_iter 3000.
     pub settings: Settings,
     /// Number of starts: the default guess plus `starts - 1` others. Default 1.
@@ -46,8 +47,7 @@ impl Default for SolveOptions {
             mu_strategy: Some(ipopt::MuStrategy::Adaptive),
             ..Settings::default()
         }
-        .with_option("constr_viol_tol", 1e-10)
-        .with_option("nlp_scaling_method", "none")
+        .with_option("constr_viol_tol", DIRECT_CONSTR_VIOL_TOL)
         .with_option("bound_push", 1e-8)
         .with_option("bound_frac", 1e-8);
         SolveOptions {
@@ -142,6 +142,31 @@ struct Run {
     error: Option<String>,
 }
 
+/// The settings for a problem handed to Ipopt already scaled ([`ipopt::Scaled`]): Ipopt's
+/// own scaling off (`nlp_scaling_method = none`) unless the settings choose one.
+/// The default constr_viol_tol of [`SolveOptions`] (absolute, for a problem that Ipopt
+/// scales itself) becomes [`PRESCALED_CONSTR_VIOL_TOL`] on the scaled NLP, where it is
+/// relative; any other value is kept.
+pub fn prescaled_settings(settings: &Settings) -> Settings {
+    let mut s = settings.clone();
+    for (k, v) in s.options.iter_mut() {
+        if k == "constr_viol_tol" && *v == ipopt::OptionValue::from(DIRECT_CONSTR_VIOL_TOL) {
+            *v = ipopt::OptionValue::from(PRESCALED_CONSTR_VIOL_TOL);
+        }
+    }
+    if !s.options.iter().any(|(k, _)| k == "nlp_scaling_method") {
+        s = s.with_option("nlp_scaling_method", "none");
+    }
+    s
+}
+
+/// constr_viol_tol of [`SolveOptions::default`] for a direct solve (Ipopt's user scaling:
+/// absolute on the unscaled rows).
+pub const DIRECT_CONSTR_VIOL_TOL: f64 = 1e-12;
+
+/// constr_viol_tol on the scaled NLP of [`solve`] (relative to the rows' own scales).
+pub const PRESCALED_CONSTR_VIOL_TOL: f64 = 1e-10;
+
 /// Runs Ipopt on the scaled problem (so that every tolerance is relative to the problem's
 /// own scales) and returns the unscaled point.
 fn run_ipopt<P: ipopt::Problem>(
@@ -149,7 +174,7 @@ fn run_ipopt<P: ipopt::Problem>(
     settings: &Settings,
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<Run, SolveError> {
-    match Solver::new(settings.clone()).solve_with_callback(nlp, |r| progress(r)) {
+    match Solver::new(prescaled_settings(settings)).solve_with_callback(nlp, |r| progress(r)) {
         Ok(sol) => Ok(Run {
             status: sol.status,
             x: Some(nlp.unscale(&sol.x)),
@@ -288,8 +313,9 @@ fn solve_once(
     let (run, mut trajectory) = match kind {
         // min_jerk: its third differences lifted into variables (see `lifted_jerk`).
         TranscriptionKind::Reduced if lift => {
-            let mut scaled =
-                ipopt::Scaled::new(super::lifted_jerk::LiftedJerk::new(problem.clone(), start)?);
+            let nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), start)?;
+            let d = nlp.variable_scaling();
+            let mut scaled = ipopt::Scaled::with_variables(nlp, d);
             let run = run_ipopt(&mut scaled, settings, progress)?;
             let it = match &run.x {
                 Some(x) => scaled.inner.iterate(x),
@@ -298,7 +324,9 @@ fn solve_once(
             (run, it)
         }
         TranscriptionKind::Reduced => {
-            let mut scaled = ipopt::Scaled::new(Transcription::new(problem.clone(), start)?);
+            let nlp = Transcription::new(problem.clone(), start)?;
+            let d = nlp.variable_scaling();
+            let mut scaled = ipopt::Scaled::with_variables(nlp, d);
             let run = run_ipopt(&mut scaled, settings, progress)?;
             let nlp = &scaled.inner;
             let x = match (&run.x, nlp.last_good_point()) {

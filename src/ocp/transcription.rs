@@ -359,30 +359,48 @@ impl Transcription {
         }
     }
 
+    /// The variable factors 1/unit (1/tau_ref for torques, 1/L for translations, 1 for
+    /// angles) that [`crate::ocp::solve`] applies with [`crate::ipopt::Scaled::with_variables`];
+    /// [`Problem::scaling`] leaves variables unscaled (Ipopt's user scaling then behaves as
+    /// it always did for a direct solve).
+    pub fn variable_scaling(&self) -> Vec<f64> {
+        self.variable_units(self.scaling.reference_torque, self.scaling.reference_length)
+            .iter()
+            .map(|u| 1.0 / u)
+            .collect()
+    }
+
     /// Refuses problems whose own scales lie outside [`super::problem::SCALE_RANGE`].
     fn check_scales(&self) -> Result<(), ProblemError> {
         let (lo, hi) = super::problem::SCALE_RANGE;
         let s = &self.scaling;
-        for (what, v, fix) in [
+        // The criterion is a square of torques (or of motion): its range is the square.
+        let checks = [
             (
                 "the reference torque",
                 s.reference_torque,
                 "masses (density or mass) and gravity",
+                lo,
+                hi,
             ),
             (
                 "the system's size",
                 s.reference_length,
                 "the bodies' lengths",
+                lo,
+                hi,
             ),
             (
                 "the criterion's scale",
                 1.0 / s.objective,
                 "masses, lengths and the duration",
+                lo * lo,
+                hi * hi,
             ),
-        ] {
-            if !(v.is_finite() && (lo..=hi).contains(&v))
-                && !(what == "the criterion's scale" && s.objective == 1.0)
-            {
+        ];
+        for (what, v, fix, lo, hi) in checks {
+            let unscaled = what == "the criterion's scale" && s.objective == 1.0;
+            if !(unscaled || v.is_finite() && (lo..=hi).contains(&v)) {
                 return Err(ProblemError::Invalid(format!(
                     "{what} is {v:e} (SI units), outside [{lo:e}, {hi:e}] where the scaled NLP is representable: change {fix}"
                 )));
@@ -1019,12 +1037,7 @@ impl Problem for Transcription {
         }
         Some(Scaling {
             objective: self.scaling.objective,
-            variables: Some(
-                self.variable_units(self.scaling.reference_torque, self.scaling.reference_length)
-                    .iter()
-                    .map(|u| 1.0 / u)
-                    .collect(),
-            ),
+            variables: None,
             constraints: Some(
                 (0..self.constraint_count)
                     .map(|r| self.row_scale(r))

@@ -60,7 +60,7 @@ pub fn read_text(path: &Path, limit: u64) -> std::io::Result<String> {
 
 /// `4 MiB`, `1 GiB`.
 fn size_text(bytes: u64) -> String {
-    if bytes >= 1 << 30 && bytes % (1 << 30) == 0 {
+    if bytes >= 1 << 30 && bytes.is_multiple_of(1 << 30) {
         format!("{} GiB", bytes >> 30)
     } else {
         format!("{} MiB", bytes >> 20)

@@ -128,7 +128,9 @@ pub fn solve_muscle_driven(
     // Ipopt sees the scaled NLP (every tolerance relative to the problem's scales).
     let mut scaled = crate::ipopt::Scaled::new(MuscleDrivenNlp::new(problem.clone(), &it0, &s0)?);
     let (status, x, iterations, seconds, history, times, error) =
-        match Solver::new(settings.clone()).solve_with_callback(&mut scaled, |r| progress(r)) {
+        match Solver::new(crate::ocp::solve::prescaled_settings(settings))
+            .solve_with_callback(&mut scaled, |r| progress(r))
+        {
             Ok(sol) => (
                 sol.status,
                 scaled.unscale(&sol.x),
