@@ -161,7 +161,9 @@ fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcin
 /// The interval forces F_n = tau_n - C (u_{n+1} - u_n)/dt act at node n as the impulse
 /// I_n = R_n + L_n, with L_n = B_n^T dt/2 F_n (from the interval after the node) and
 /// R_n = B_n^T dt/2 F_{n-1} (from the interval before); the momenta are the forced
-/// Legendre transforms pi_0 = -DF^T D1 L_d - L_0, pi_n = DF^T D2 L_d + R_n, and the work of
+/// Legendre transforms at the ends, pi_0 = -DF^T D1 L_d - L_0, pi_N = DF^T D2 L_d + R_N,
+/// and inside the mean of the unforced ones, (DF^T D2 L_d(q_{n-1}, q_n) - DF^T
+/// D1 L_d(q_n, q_{n+1}))/2; the work of
 /// an impulse is taken with the node's velocity: (u_{n+1} - u_{n-1})/(2 dt) inside,
 /// (u_1 - u_0)/dt and (u_N - u_{N-1})/dt at the ends. A mode F_n = (-1)^n c that the
 /// equations of motion do not see does no work.
@@ -190,14 +192,25 @@ fn energy_and_work(
     // The unforced transforms: the same trajectory with zero torques (dampers included
     // above, so take them out of the unforced part: only L_d and springs remain).
     let unforced = Iterate::new(problem, it.u.clone(), vec![vec![0.0; d]; n]);
-    let plain = unforced.momenta(&ReducedDynamics {
+    let plain_dynamics = ReducedDynamics {
         damping: DVector::zeros(d),
         ..dynamics
-    });
+    };
+    let plain = unforced.momenta(&plain_dynamics);
+    let left_term = crate::mechanics::ReducedTerm::left_momentum(dt);
+    // At the ends the forced transforms; inside, the mean of the unforced left and right
+    // transforms (a torque mode that alternates from interval to interval, which the DEL
+    // does not see, would otherwise shift every node's momentum by +-dt/2 of it).
     let energy: Vec<f64> = (0..=n)
         .map(|k| {
-            let pi =
-                DVector::from_column_slice(&plain[k]) + if k == 0 { -left(0) } else { right(k) };
+            let pi = if k == 0 {
+                DVector::from_column_slice(&plain[0]) - left(0)
+            } else if k == n {
+                DVector::from_column_slice(&plain[n]) + right(n)
+            } else {
+                let l = plain_dynamics.value(&left_term, &unforced.around(k, &left_term));
+                (DVector::from_column_slice(&plain[k]) + l) * 0.5
+            };
             system.discrete_energy(&it.u[k], pi.as_slice())
         })
         .collect();
