@@ -103,6 +103,7 @@ fn the_same_arm_in_other_units_sizes_and_masses_is_the_same_solve() {
         let ratio = sol.objective / predicted;
         println!("{name}: motion differs by {du:.2e} rad, J / predicted = {ratio:.15}");
         assert!(du < 1e-6, "{name}: {du:e} rad");
+        assert!(sol.kkt.passed, "{name}: {:?}", sol.kkt);
         assert!((ratio - 1.0).abs() < 1e-8, "{name}: ratio {ratio}");
         assert!(
             (sol.iterations as i64 - si.iterations as i64).abs() <= 2,
@@ -180,5 +181,43 @@ fn the_finger_light_heavy_and_weightless() {
         );
         assert_eq!(a.status, Status::Succeeded);
         assert!(change < 1e-6, "{criterion}: {change:e}");
+    }
+}
+
+/// A loose tol lets Ipopt declare success far from the optimum; the first-order check in
+/// physical units (the solution's own scales) catches it: the solve is repeated from the
+/// point reached, and what is still not a first-order point says so (a warning, not
+/// resolved). With the default tol the same arm passes the check at the optimum.
+#[test]
+fn a_premature_success_is_caught_in_physical_units() {
+    let text = arm(1.0, 1.0, 1.0, -9.81, "min_effort");
+    let tight = solved(&text, None);
+    assert!(tight.kkt.passed, "{:?}", tight.kkt);
+    assert!(tight.kkt.stationarity < 1e-6 && tight.kkt.feasibility < 1e-8);
+    let mut loose = scenario::parse(&text, "arm.toml").unwrap().options;
+    loose.settings.tol = 0.5;
+    loose.settings = loose
+        .settings
+        .with_option("dual_inf_tol", 0.5)
+        .with_option("constr_viol_tol", 1e-3)
+        .with_option("compl_inf_tol", 0.5);
+    let sol = solved(&text, Some(loose));
+    let gap = (sol.objective - tight.objective) / tight.objective;
+    println!(
+        "loose tol: {} after {} iterations ({} re-solves), J {gap:+.2e} relative to the optimum, {:?}",
+        sol.status, sol.iterations, sol.scale_check.resolves, sol.kkt
+    );
+    assert_eq!(sol.status, Status::Succeeded);
+    if sol.kkt.passed {
+        // Then the re-solves reached the optimum.
+        assert!(gap.abs() < 1e-6, "passed {gap:e} above the optimum");
+    } else {
+        assert!(sol.scale_check.resolves >= 1, "no re-solve");
+        assert!(!sol.quality.resolved);
+        assert!(sol
+            .quality
+            .warnings
+            .iter()
+            .any(|w| w.contains("not a first-order point")));
     }
 }

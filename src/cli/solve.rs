@@ -167,6 +167,14 @@ pub fn run(a: SolveArgs) -> u8 {
         "  residuals: DEL {:.1e}, pi_0 {:.1e}, pi_N {:.1e}, target {:.1e} m, bounds {:.1e}, g(q) {:.1e}",
         r.del_max, r.initial_momentum, r.final_momentum, r.target, r.bound_violation, r.holonomic
     );
+    if let Some(k) = &file.kkt {
+        say!(
+            "  first order (physical units, the solution's own scales): stationarity {:.1e}, feasibility {:.1e}: {}",
+            k.stationarity,
+            k.feasibility,
+            if k.passed { "ok" } else { "NOT MET" }
+        );
+    }
     say!(
         "  {}",
         dmocc::report::quality_summary::quality_line(&sol.quality)
@@ -226,6 +234,7 @@ fn write_guess(
         },
         error: None,
         scale_check: Default::default(),
+        kkt: Default::default(),
         quality: dmocc::ocp::quality::assess(
             &s.problem,
             &guess,

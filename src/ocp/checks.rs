@@ -48,7 +48,7 @@ pub fn residuals(nlp: &Transcription, it: &Iterate) -> Residuals {
             "del" => r.del_max = r.del_max.max(amax),
             "initial_momentum" => r.initial_momentum = amax,
             "final_momentum" => r.final_momentum = amax,
-            "path" | "step" => {}
+            "path" | "step" | "rotation_step" => {}
             "target_bound" => {
                 // The orientation's trace row: its violation adds to the target residual.
                 let lower = super::problem::ORIENTATION_TRACE_LOWER;

@@ -99,7 +99,8 @@ pub struct Quality {
     /// The per-step bound in force \[deg\] (None: off).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_bound_deg: Option<f64>,
-    /// Steps (interval, coordinate) at the per-step bound.
+    /// Steps at the per-step bound: (interval, coordinate) pairs and (interval, body)
+    /// pairs whose rotation is at the bound.
     pub step_bound_active: usize,
     /// No threshold exceeded.
     pub resolved: bool,
@@ -321,12 +322,20 @@ pub fn assess(
         Forcing::NullSpace => (0.0, 0, 0),
     };
     // Steps at the per-step bound (to 1e-7 of it): the grid, not the physics, limits them.
+    // Body steps at the rotation bound are counted alike (the angle from the trace loses
+    // digits near 0 only, far from any bound).
     let step_bound_active = problem.max_step.map_or(0, |bound| {
-        joint_step
+        let joints = joint_step
             .iter()
             .flat_map(|s| s.iter().zip(&rotational))
             .filter(|(s, rot)| **rot && **s >= bound * (1.0 - 1e-7))
-            .count()
+            .count();
+        let bodies = body_rotation_deg
+            .iter()
+            .flatten()
+            .filter(|deg| deg.to_radians() >= bound * (1.0 - 1e-6))
+            .count();
+        joints + bodies
     });
     let mut q = Quality {
         energy,

@@ -12,7 +12,11 @@
 //!    1/2 vee(R_t^T R(q_N) - R(q_N)^T R_t) = 0 and the row tr(R_t^T R(q_N)) >= 1 (which
 //!    excludes the spurious roots at pi from the target), all linear in q_N;
 //! 4. the bounded revolute joint angles theta_j(q_n) in \[lower, upper\], n = 1..N, with
-//!    theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c) from the directors.
+//!    theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c) from the directors;
+//! 5. when the problem sets `max_step` Delta, the per-step bound on the rotation of every
+//!    rotating body, tr(R_b(q_n)^T R_b(q_{n+1})) >= 1 + 2 cos Delta, n = 0..N-1 (bilinear
+//!    in q; module [`super::rotation_steps`]). There are no joint coordinates here, so the
+//!    per-coordinate bounds of the reduced transcription have no counterpart.
 //!
 //! Path constraints are refused (use the reduced transcription).
 //!
@@ -25,6 +29,7 @@
 use super::criteria::Context;
 use super::iterate::{momentum_term, Iterate};
 use super::problem::{OptimalControlProblem, ProblemError, Target};
+use super::rotation_steps::{self, RotationStepRow};
 use super::variables::{GradientSink, HessianSink, Var};
 use crate::ipopt::{Problem, Scaling};
 use crate::mechanics::constraints::orthogonal_pair;
@@ -77,6 +82,7 @@ pub struct RedundantTranscription {
     /// their first row.
     orientation: Option<(DMatrix<f64>, usize)>,
     angle_rows: Vec<AngleRow>,
+    rotation_rows: Vec<RotationStepRow>,
     constraint_count: usize,
     /// d^2 g_r/dq^2 for every row r of g, as (a, b, value) with a >= b.
     g_second: Vec<Vec<(usize, usize, f64)>>,
@@ -230,6 +236,11 @@ impl RedundantTranscription {
                 }
             }
         }
+        let rotation_rows = match problem.max_step {
+            Some(_) => rotation_steps::rows(system, n, row),
+            None => Vec::new(),
+        };
+        row += rotation_rows.len();
         let q0 = system.configuration_of(&problem.initial.u);
         let (g_second, p_second) = second_derivatives(system, &q0);
         let mut t = RedundantTranscription {
@@ -242,6 +253,7 @@ impl RedundantTranscription {
             target,
             orientation,
             angle_rows,
+            rotation_rows,
             constraint_count: row,
             g_second,
             p_second,
@@ -426,6 +438,13 @@ impl RedundantTranscription {
         for ar in &self.angle_rows {
             g[ar.row] = revolute_angle(system, it.nodes[ar.node].q.as_slice(), ar.joint);
         }
+        for rr in &self.rotation_rows {
+            g[rr.row] = rotation_steps::trace(
+                it.nodes[rr.node].q.as_slice(),
+                it.nodes[rr.node + 1].q.as_slice(),
+                rr.body,
+            );
+        }
     }
 
     /// tau_0..tau_{N-1} at x.
@@ -553,6 +572,17 @@ impl RedundantTranscription {
                 emit(ar.row, self.q_index(ar.node, a), v);
             }
         }
+        // Body-rotation rows: dc/dq_n = S_b q_{n+1}, dc/dq_{n+1} = S_b q_n (q_0 is fixed).
+        for rr in &self.rotation_rows {
+            for (node, other) in [(rr.node, rr.node + 1), (rr.node + 1, rr.node)] {
+                if node == 0 {
+                    continue;
+                }
+                for c in rotation_steps::directors(rr.body) {
+                    emit(rr.row, self.q_index(node, c), it.nodes[other].q[c]);
+                }
+            }
+        }
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess c_r (unscaled) to the sink.
@@ -635,6 +665,16 @@ impl RedundantTranscription {
                     qh[b].eps2 = 0.0;
                     sink.add(self.q_index(ar.node, a), self.q_index(ar.node, b), l * v);
                 }
+            }
+        }
+        // Body-rotation rows: d^2 c / dq_{n,c} dq_{n+1,c} = 1 on the body's directors.
+        for rr in self.rotation_rows.iter().filter(|r| r.node >= 1) {
+            for c in rotation_steps::directors(rr.body) {
+                sink.add(
+                    self.q_index(rr.node, c),
+                    self.q_index(rr.node + 1, c),
+                    lambda[rr.row],
+                );
             }
         }
     }
@@ -770,6 +810,12 @@ impl Problem for RedundantTranscription {
         for ar in &self.angle_rows {
             g_l[ar.row] = ar.bounds.0;
             g_u[ar.row] = ar.bounds.1;
+        }
+        if let Some(bound) = self.problem.max_step {
+            for rr in &self.rotation_rows {
+                g_l[rr.row] = rotation_steps::trace_lower_bound(bound);
+                g_u[rr.row] = f64::INFINITY;
+            }
         }
         if let Some((_, first)) = &self.orientation {
             g_l[first + 3] = super::problem::ORIENTATION_TRACE_LOWER;

@@ -89,6 +89,8 @@ pub struct OcpSolution {
     pub quality: super::quality::Quality,
     /// The check of the solve's scales in physical units (and the re-solves it caused).
     pub scale_check: ScaleCheck,
+    /// The first-order (KKT) residuals in physical units with the solution's own scales.
+    pub kkt: super::kkt_check::PhysicalKkt,
 }
 
 /// What a multi-start found.
@@ -135,6 +137,8 @@ impl TranscriptionKind {
 struct Run {
     status: Status,
     x: Option<Vec<f64>>,
+    /// The multipliers of the unscaled problem at x.
+    multipliers: Option<super::kkt_check::Multipliers>,
     iterations: usize,
     seconds: f64,
     history: Vec<IterationRecord>,
@@ -178,6 +182,12 @@ fn run_ipopt<P: ipopt::Problem>(
         Ok(sol) => Ok(Run {
             status: sol.status,
             x: Some(nlp.unscale(&sol.x)),
+            multipliers: Some(super::kkt_check::Multipliers::from_scaled(
+                nlp.factors(),
+                &sol.lambda,
+                &sol.z_l,
+                &sol.z_u,
+            )),
             iterations: sol.iterations,
             seconds: sol.wall_time.as_secs_f64(),
             history: sol.history,
@@ -188,6 +198,7 @@ fn run_ipopt<P: ipopt::Problem>(
             Ok(Run {
                 status: Status::InvalidNumberDetected,
                 x: None,
+                multipliers: None,
                 iterations: 0,
                 seconds: 0.0,
                 history: Vec::new(),
@@ -233,27 +244,28 @@ pub fn solve_from_with(
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<OcpSolution, SolveError> {
     let mut sol = solve_once(problem, start, settings, kind, progress)?;
-    let mut from = start.clone();
     for _ in 0..2 {
-        if !sol.status.is_success() {
-            break;
-        }
-        let ratio = scale_ratio(problem, &from, &sol.trajectory)?;
-        sol.scale_check.scale_ratio = ratio;
-        if ratio <= RESCALE_RATIO {
+        let settled = sol.scale_check.scale_ratio <= RESCALE_RATIO && sol.kkt.passed;
+        if !sol.status.is_success() || settled {
             break;
         }
         let again = solve_once(problem, &sol.trajectory, settings, kind, progress)?;
         let mut check = sol.scale_check.clone();
         check.resolves += 1;
         check.objective_change = (again.objective - sol.objective) / sol.objective.abs();
+        check.scale_ratio = again.scale_check.scale_ratio;
         let (iterations, seconds) = (sol.iterations, sol.solve_seconds);
-        from = sol.trajectory.clone();
         sol = again;
         sol.iterations += iterations;
         sol.solve_seconds += seconds;
-        check.scale_ratio = scale_ratio(problem, &from, &sol.trajectory)?;
         sol.scale_check = check;
+    }
+    if sol.status.is_success() && !sol.kkt.passed {
+        sol.quality.warnings.push(format!(
+            "not a first-order point in physical units: stationarity {:.1e}, feasibility {:.1e} (thresholds {:.0e}, {:.0e})",
+            sol.kkt.stationarity, sol.kkt.feasibility, sol.kkt.thresholds.0, sol.kkt.thresholds.1
+        ));
+        sol.quality.resolved = false;
     }
     Ok(sol)
 }
@@ -276,18 +288,11 @@ pub struct ScaleCheck {
 }
 
 /// max(r, 1/r) over the ratios of the reference torque and of the objective scale between
-/// the transcriptions started from `a` and from `b`.
+/// the scales of a start and of a solution.
 fn scale_ratio(
-    problem: &OptimalControlProblem,
-    a: &Iterate,
-    b: &Iterate,
-) -> Result<f64, SolveError> {
-    let sa = Transcription::new(problem.clone(), a)?
-        .scaling_factors()
-        .clone();
-    let sb = Transcription::new(problem.clone(), b)?
-        .scaling_factors()
-        .clone();
+    sa: &super::transcription::ScalingFactors,
+    sb: &super::transcription::ScalingFactors,
+) -> f64 {
     let r = |x: f64, y: f64| {
         let q = (x / y).abs();
         if q.is_finite() && q > 0.0 {
@@ -296,7 +301,54 @@ fn scale_ratio(
             f64::INFINITY
         }
     };
-    Ok(r(sa.reference_torque, sb.reference_torque).max(r(sa.objective, sb.objective)))
+    r(sa.reference_torque, sb.reference_torque).max(r(sa.objective, sb.objective))
+}
+
+/// The physical check of one run: the NLP of the same kind built from the solution (its own
+/// scales), the ratio of its scales to the start's, and the KKT residuals of the run's
+/// point and multipliers measured with them.
+fn physical_check(
+    problem: &OptimalControlProblem,
+    kind: TranscriptionKind,
+    lifted: bool,
+    start_scales: &super::transcription::ScalingFactors,
+    run: &Run,
+    solution: &Iterate,
+) -> Result<(f64, super::kkt_check::PhysicalKkt), SolveError> {
+    use super::kkt_check::physical_kkt;
+    let (Some(x), Some(mult)) = (&run.x, &run.multipliers) else {
+        return Ok((1.0, Default::default()));
+    };
+    let (scales, kkt) = match kind {
+        TranscriptionKind::Reduced if lifted => {
+            let nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), solution)?;
+            let scales = nlp.inner().scaling_factors().clone();
+            let d = nlp.variable_scaling();
+            let mut s = ipopt::Scaled::with_variables(nlp, d);
+            let (f, r, d) = s.factors();
+            let (r, d) = (r.to_vec(), d.to_vec());
+            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+        }
+        TranscriptionKind::Reduced => {
+            let nlp = Transcription::new(problem.clone(), solution)?;
+            let scales = nlp.scaling_factors().clone();
+            let d = nlp.variable_scaling();
+            let mut s = ipopt::Scaled::with_variables(nlp, d);
+            let (f, r, d) = s.factors();
+            let (r, d) = (r.to_vec(), d.to_vec());
+            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+        }
+        TranscriptionKind::Redundant => {
+            let scales = Transcription::new(problem.clone(), solution)?
+                .scaling_factors()
+                .clone();
+            let mut s = ipopt::Scaled::new(RedundantTranscription::new(problem.clone(), solution)?);
+            let (f, r, d) = s.factors();
+            let (r, d) = (r.to_vec(), d.to_vec());
+            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+        }
+    };
+    Ok((scale_ratio(start_scales, &scales), kkt.unwrap_or_default()))
 }
 
 /// One Ipopt solve from `start`, with the scales of `start`.
@@ -310,10 +362,11 @@ fn solve_once(
     let lift = !super::lifted_jerk::split_rest_jerk(&problem.criterion)
         .0
         .is_empty();
-    let (run, mut trajectory) = match kind {
+    let (run, mut trajectory, start_scales) = match kind {
         // min_jerk: its third differences lifted into variables (see `lifted_jerk`).
         TranscriptionKind::Reduced if lift => {
             let nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), start)?;
+            let scales = nlp.inner().scaling_factors().clone();
             let d = nlp.variable_scaling();
             let mut scaled = ipopt::Scaled::with_variables(nlp, d);
             let run = run_ipopt(&mut scaled, settings, progress)?;
@@ -321,10 +374,11 @@ fn solve_once(
                 Some(x) => scaled.inner.iterate(x),
                 None => start.clone(),
             };
-            (run, it)
+            (run, it, scales)
         }
         TranscriptionKind::Reduced => {
             let nlp = Transcription::new(problem.clone(), start)?;
+            let scales = nlp.scaling_factors().clone();
             let d = nlp.variable_scaling();
             let mut scaled = ipopt::Scaled::with_variables(nlp, d);
             let run = run_ipopt(&mut scaled, settings, progress)?;
@@ -339,9 +393,12 @@ fn solve_once(
                 }
             };
             let it = nlp.iterate(&x);
-            (run, it)
+            (run, it, scales)
         }
         TranscriptionKind::Redundant => {
+            let scales = Transcription::new(problem.clone(), start)?
+                .scaling_factors()
+                .clone();
             let mut scaled =
                 ipopt::Scaled::new(RedundantTranscription::new(problem.clone(), start)?);
             let run = run_ipopt(&mut scaled, settings, progress)?;
@@ -350,8 +407,13 @@ fn solve_once(
                 Some(x) => Iterate::new(problem, nlp.joint_angles(x), nlp.torques(x)),
                 None => start.clone(),
             };
-            (run, it)
+            (run, it, scales)
         }
+    };
+    let (scale_ratio, kkt) = if run.status.is_success() {
+        physical_check(problem, kind, lift, &start_scales, &run, &trajectory)?
+    } else {
+        (1.0, Default::default())
     };
     clamp_to_bounds(problem, &mut trajectory);
     let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
@@ -369,7 +431,11 @@ fn solve_once(
     );
     Ok(OcpSolution {
         quality,
-        scale_check: ScaleCheck::default(),
+        scale_check: ScaleCheck {
+            scale_ratio,
+            ..ScaleCheck::default()
+        },
+        kkt,
         criterion: problem.criterion.name(),
         status,
         objective,

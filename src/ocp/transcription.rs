@@ -12,7 +12,9 @@
 //! 5. the workspace constraints lower <= a . x(u_n) <= upper at n = 1..N, and at n = 0
 //!    when u_0 is free (a fixed u_0 is checked by [`OptimalControlProblem::validate`]);
 //! 6. the per-step bounds -Delta <= u_{n+1,i} - u_{n,i} <= Delta on every rotational joint
-//!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`).
+//!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`);
+//! 7. the per-step bounds on the rotation of every rotating body b,
+//!    tr(R_b(q_n)^T R_b(q_{n+1})) >= 1 + 2 cos Delta (module [`super::rotation_steps`]).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -20,6 +22,7 @@
 use super::criteria::Context;
 use super::iterate::{momentum_term, Iterate};
 use super::problem::{OptimalControlProblem, ProblemError, Target};
+use super::rotation_steps::{self, RotationStepRow};
 use super::variables::{
     add_u_block, DenseGradient, HessianPattern, HessianSequence, HessianSink, Layout, Var,
 };
@@ -116,6 +119,9 @@ pub struct Transcription {
     final_rows: FinalRows,
     path_rows: Vec<PathRow>,
     step_rows: Vec<StepRow>,
+    rotation_rows: Vec<RotationStepRow>,
+    /// The joint coordinates each body's orientation depends on.
+    body_dofs: Vec<Vec<usize>>,
     rotational: Vec<bool>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
@@ -247,9 +253,19 @@ impl Transcription {
                 }
             }
         }
+        let mut rotation_rows = Vec::new();
+        if problem.max_step.is_some() {
+            rotation_rows = rotation_steps::rows(&problem.system, n, row);
+            row += rotation_rows.len();
+        }
+        let body_dofs = (0..problem.system.bodies().len())
+            .map(|b| rotation_steps::ancestor_dofs(&problem.system, b))
+            .collect();
         let mut t = Transcription {
             path_rows,
             step_rows,
+            rotation_rows,
+            body_dofs,
             rotational: super::quality::rotational_dofs(&problem.system),
             scaling: ScalingFactors {
                 objective: 1.0,
@@ -584,6 +600,13 @@ impl Transcription {
         for sr in &self.step_rows {
             g[sr.row] = it.u[sr.node + 1][sr.dof] - it.u[sr.node][sr.dof];
         }
+        for rr in &self.rotation_rows {
+            g[rr.row] = rotation_steps::trace(
+                it.nodes[rr.node].q.as_slice(),
+                it.nodes[rr.node + 1].q.as_slice(),
+                rr.body,
+            );
+        }
         g
     }
 
@@ -639,6 +662,9 @@ impl Transcription {
         if let Some(first) = self.step_rows.first() {
             out.push((first.row, self.step_rows.len(), "step"));
         }
+        if let Some(first) = self.rotation_rows.first() {
+            out.push((first.row, self.rotation_rows.len(), "rotation_step"));
+        }
         out
     }
 
@@ -646,7 +672,9 @@ impl Transcription {
         if !self.use_scaling {
             return 1.0;
         }
-        if self.step_rows.first().is_some_and(|p| row >= p.row) {
+        if self.step_rows.first().is_some_and(|p| row >= p.row)
+            || self.rotation_rows.first().is_some_and(|p| row >= p.row)
+        {
             return 1.0;
         }
         if self.path_rows.first().is_some_and(|p| row >= p.row) {
@@ -743,6 +771,54 @@ impl Transcription {
             emit(sr.row, Var::U(sr.node, sr.dof), -1.0);
             emit(sr.row, Var::U(sr.node + 1, sr.dof), 1.0);
         }
+        self.emit_rotation_jacobian(it, emit);
+    }
+
+    /// dc/du_n = DF(u_n)^T S_b q_{n+1} and dc/du_{n+1} = DF(u_{n+1})^T S_b q_n of every
+    /// body-rotation row, on the coordinates the body depends on.
+    fn emit_rotation_jacobian(&self, it: &Iterate, emit: &mut dyn FnMut(usize, Var, f64)) {
+        for rr in &self.rotation_rows {
+            let dirs = rotation_steps::directors(rr.body);
+            for (node, other) in [(rr.node, rr.node + 1), (rr.node + 1, rr.node)] {
+                let (jac, q) = (&it.nodes[node].jacobian, &it.nodes[other].q);
+                for &j in &self.body_dofs[rr.body] {
+                    let v: f64 = dirs.clone().map(|c| jac[(c, j)] * q[c]).sum();
+                    emit(rr.row, Var::U(node, j), v);
+                }
+            }
+        }
+    }
+
+    /// sum_rows lambda_r Hess c_r of the body-rotation rows: per node n the contraction of
+    /// D^2 F(u_n) with w_n = sum_b lambda (S_b q_{n-1} + S_b q_{n+1}), and per step the
+    /// block DF(u_n)^T (sum_b lambda_{n,b} S_b) DF(u_{n+1}).
+    fn add_rotation_hessian(&self, it: &Iterate, lambda: &[f64], sink: &mut dyn HessianSink) {
+        if self.rotation_rows.is_empty() {
+            return;
+        }
+        let n = self.layout.intervals;
+        let nq = it.nodes[0].q.len();
+        let mut w = vec![DVector::<f64>::zeros(nq); n + 1];
+        let mut cross = vec![DVector::<f64>::zeros(nq); n];
+        for rr in &self.rotation_rows {
+            let l = lambda[rr.row];
+            for c in rotation_steps::directors(rr.body) {
+                w[rr.node][c] += l * it.nodes[rr.node + 1].q[c];
+                w[rr.node + 1][c] += l * it.nodes[rr.node].q[c];
+                cross[rr.node][c] += l;
+            }
+        }
+        for (node, wn) in w.iter().enumerate() {
+            let block = it.nodes[node].hessian_contracted(wn);
+            add_u_block(sink, node, node, &block, 1.0);
+        }
+        for (node, s) in cross.iter().enumerate() {
+            let scaled = DMatrix::from_fn(nq, self.layout.dofs, |c, k| {
+                s[c] * it.nodes[node + 1].jacobian[(c, k)]
+            });
+            let block = it.nodes[node].jacobian.tr_mul(&scaled);
+            add_u_block(sink, node, node + 1, &block, 1.0);
+        }
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
@@ -807,6 +883,7 @@ impl Transcription {
                 .hessian_contracted(&it.nodes[pr.node], &(pc.direction * lambda[pr.row]));
             add_u_block(sink, pr.node, pr.node, &block, 1.0);
         }
+        self.add_rotation_hessian(it, lambda, sink);
     }
 
     fn cached(&mut self, x: &[f64]) -> &Iterate {
@@ -940,6 +1017,10 @@ impl Problem for Transcription {
             for sr in &self.step_rows {
                 g_l[sr.row] = -bound;
                 g_u[sr.row] = bound;
+            }
+            for rr in &self.rotation_rows {
+                g_l[rr.row] = rotation_steps::trace_lower_bound(bound);
+                g_u[rr.row] = f64::INFINITY;
             }
         }
         if let FinalRows::Linear {

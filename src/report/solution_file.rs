@@ -166,6 +166,10 @@ pub struct SolutionFile {
     /// scales when they differed from the start's by more than a factor 10).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scale_check: Option<crate::ocp::solve::ScaleCheck>,
+    /// The first-order (KKT) residuals in physical units with the solution's own scales;
+    /// absent in files written before it existed and for muscle-driven solutions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt: Option<crate::ocp::kkt_check::PhysicalKkt>,
     /// Muscle names, in order (muscle-driven problems only; then `tau` is the muscles' net
     /// joint torque plus reserves).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -294,6 +298,11 @@ impl SolutionFile {
             quality: Some(solution.quality.clone()),
             refinement: None,
             scale_check: Some(solution.scale_check.clone()),
+            kkt: solution
+                .kkt
+                .stationarity
+                .is_finite()
+                .then(|| solution.kkt.clone()),
             muscles: None,
             a: None,
             e: None,

@@ -89,7 +89,8 @@ pub fn residual_summary(nlp: &MuscleDrivenNlp, x: &[f64]) -> Vec<(String, f64)> 
     let g = inner.constraint_residuals(&it);
     let mut out: Vec<(String, f64)> = Vec::new();
     for (first, count, kind) in inner.row_groups() {
-        if kind == "path" {
+        // Inequality rows (workspace, per-step bounds) are not residuals.
+        if matches!(kind, "path" | "step" | "rotation_step") {
             continue;
         }
         let worst = g[first..first + count]
@@ -195,6 +196,8 @@ pub fn solve_muscle_driven(
                 &Default::default(),
             ),
             scale_check: Default::default(),
+            // The physical KKT check covers the torque-driven transcriptions only.
+            kkt: Default::default(),
         },
         state,
         midpoints,
