@@ -317,3 +317,35 @@ fn shards_started_at_once_share_one_folder() {
     let o = run_in(&dir, &["sweep", "--merge", "."]);
     assert_eq!(code(&o), Some(1), "{}", err(&o));
 }
+
+/// Two unsharded sweeps started at once into one folder: each point is solved once (the
+/// point locks), and the summary the last one leaves lists every point solved, whichever
+/// process solved it (it is rebuilt from the point folders under the summary lock).
+#[test]
+fn concurrent_unsharded_sweeps_leave_one_complete_summary() {
+    let dir = fresh("concurrent_unsharded");
+    let s = finger_path();
+    let mut args = vec!["sweep", s.to_str().unwrap(), "--out", "o", "--jobs", "1"];
+    args.extend(quick());
+    let children: Vec<Child> = (0..2)
+        .map(|_| {
+            Command::new(EXE)
+                .current_dir(&dir)
+                .args(&args)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let summary = std::fs::read_to_string(dir.join("o/summary.csv")).unwrap();
+    let rows: Vec<&str> = summary.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6, "{summary}");
+    assert!(
+        rows.iter().all(|r| r.contains(",Solve_Succeeded,0,")),
+        "{summary}"
+    );
+}

@@ -65,21 +65,36 @@ starts = 4
     )
 }
 
-/// A swing-up on a revolute or universal shoulder ends in a physical motion: no body turns
-/// more than 30 deg in one step, and the energy the arm gains (19.62 J of potential energy)
-/// is what the torques do, to 1 %. On a spherical shoulder the per-step bound on the
-/// rotation-vector components still lets the optimiser spin the rods by about 42 deg per
-/// step (J = 0.82): the quality section must say that this optimum is under-resolved.
+/// A swing-up on a shoulder of any kind ends in a physical motion: no body turns more than
+/// 30 deg in one step, the replay finds the motion again, and the energy the arm gains
+/// (19.62 J of potential energy) is what the torques do, to 1 %. On a spherical shoulder
+/// the bounds on the rotation-vector components alone let the optimiser spin the rods by
+/// about 42 deg per step (J = 0.82, 10 windows without a replay root); the bound on each
+/// body's rotation per step excludes that. The spherical optimum then whirls with the
+/// bound active (the quality section says that the grid limits it).
 #[test]
-fn swing_ups_on_every_shoulder_kind_are_physical_or_flagged() {
+fn swing_ups_on_every_shoulder_kind_are_physical() {
     let s = scenario::parse(&swing_up("spherical"), "swing_up.toml").unwrap();
     let sol = solve(&s.problem, None, &s.options, &mut |_, _| true).unwrap();
+    let q = &sol.quality;
     println!(
-        "spherical: J = {:.6}, {:?}",
-        sol.objective, sol.quality.warnings
+        "spherical: {} J = {:.6}, balance {:.3} %, largest body step {:?} deg, {:?}",
+        sol.status,
+        sol.objective,
+        100.0 * q.balance_rel,
+        q.max_body_rotation_deg,
+        q.warnings
     );
-    let large = sol.quality.max_body_rotation_deg.iter().any(|&d| d > 30.0);
-    assert!(sol.quality.balance_rel < 0.01 && !large || !sol.quality.resolved);
+    assert_eq!(sol.status, Status::Succeeded);
+    assert!((q.energy_change - 19.62).abs() < 1e-9);
+    assert!(
+        q.balance_rel < 0.01 && q.balance_max_rel < 0.01,
+        "{:?}",
+        q.warnings
+    );
+    assert!(q.max_body_rotation_deg.iter().all(|&d| d <= 30.0 + 1e-6));
+    assert_eq!(q.replay_failures, 0);
+    assert!(q.replay_deviation < 1e-6);
     for shoulder in ["revolute", "universal"] {
         let s = scenario::parse(&swing_up(shoulder), "swing_up.toml").unwrap();
         let sol = solve(&s.problem, None, &s.options, &mut |_, _| true).unwrap();
@@ -95,10 +110,8 @@ fn swing_ups_on_every_shoulder_kind_are_physical_or_flagged() {
         assert_eq!(sol.status, Status::Succeeded, "{shoulder}");
         assert!((q.energy_change - 19.62).abs() < 1e-9, "{shoulder}");
         assert!(q.balance_rel < 0.01, "{shoulder}: {:?}", q.warnings);
-        // A rotation-vector step of at most 30 deg per component turns a body by at most
-        // sqrt(3) 30 deg; the bodies stay well below.
         assert!(
-            q.max_body_rotation_deg.iter().all(|&d| d < 45.0),
+            q.max_body_rotation_deg.iter().all(|&d| d <= 30.0 + 1e-6),
             "{shoulder}: {:?}",
             q.max_body_rotation_deg
         );

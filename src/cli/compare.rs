@@ -19,6 +19,11 @@ pub struct CompareArgs {
     /// The criteria to compare (default the paper's four).
     #[arg(long, value_delimiter = ',', value_parser = super::criterion_arg)]
     criteria: Option<Vec<String>>,
+    /// Refine every criterion's solution as `dmocc solve --refine` does (grids of 2N, 4N,
+    /// ... until the objective changes by less than REL_TOL and the quality is clean);
+    /// each folder holds the finest solution with its sequence of grids.
+    #[arg(long, value_name = "REL_TOL", num_args = 0..=1, default_missing_value = "1e-3")]
+    refine: Option<f64>,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -98,7 +103,28 @@ pub fn run(a: CompareArgs) -> u8 {
                 continue;
             }
         };
-        match write_solution(&dir.join(super::paths::component(name)), s, &sol) {
+        let (refined, sol, levels) = match a.refine {
+            None => (s.clone(), sol, None),
+            Some(rel_tol) => {
+                match super::refine::refine_solution(s, sol, rel_tol, name, a.overrides.quiet) {
+                    Ok((fine, sol, levels)) => (fine, sol, Some(levels)),
+                    Err(code) => {
+                        worst = worst.max(code);
+                        continue;
+                    }
+                }
+            }
+        };
+        let folder = dir.join(super::paths::component(name));
+        let written = write_solution(&folder, &refined, &sol).and_then(|mut f| {
+            if levels.is_some() {
+                f.refinement = levels;
+                f.write(&folder.join("solution.json"))
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(f)
+        });
+        match written {
             Ok(f) => {
                 say!(
                     "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",

@@ -19,6 +19,7 @@ mod output;
 mod paths;
 mod plot;
 mod progress;
+mod refine;
 mod simulate;
 mod solve;
 mod sweep;

@@ -93,44 +93,9 @@ pub fn run(a: SolveArgs) -> u8 {
     let (s, sol, levels) = match a.refine {
         None => (s, sol, None),
         Some(rel_tol) => {
-            if !(rel_tol.is_finite() && rel_tol > 0.0) {
-                eprintln!("error: --refine {rel_tol}: give a positive relative change, e.g. 1e-3");
-                return exit::USAGE;
-            }
-            let options = dmocc::ocp::refine::RefineOptions {
-                rel_tol,
-                ..Default::default()
-            };
-            let mut progress = Progress::new(&name, a.overrides.quiet);
-            let r =
-                dmocc::ocp::refine::refine(&s.problem, sol, &s.options, &options, &mut |k, r| {
-                    progress.update(k, r)
-                });
-            progress.finish();
-            match r {
-                Ok(r) => {
-                    for l in &r.levels {
-                        say!(
-                            "  refine: N = {:5}  {}  objective {:.10e}  balance {:.3} %  largest step {:.1} deg  {}",
-                            l.intervals,
-                            l.status,
-                            l.objective,
-                            100.0 * l.balance_rel,
-                            l.largest_step_deg,
-                            if l.resolved { "resolved" } else { "under-resolved" }
-                        );
-                    }
-                    if !r.converged {
-                        eprintln!("warning: {name}: refinement stopped before the objective settled (finest N = {})", r.problem.intervals);
-                    }
-                    let mut fine = s.clone();
-                    fine.problem = r.problem;
-                    (fine, r.solution, Some(r.levels))
-                }
-                Err(e) => {
-                    eprintln!("error: {}: refinement: {e}", s.file);
-                    return exit::EVALUATION;
-                }
+            match super::refine::refine_solution(&s, sol, rel_tol, &name, a.overrides.quiet) {
+                Ok((fine, sol, levels)) => (fine, sol, Some(levels)),
+                Err(code) => return code,
             }
         }
     };

@@ -896,9 +896,10 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         }
     }
     write_summary(&summary, &grid, &rows).map_err(|m| (exit::OTHER, m))?;
-    if shard_n > 1 {
-        merge_summary(&out).map_err(|m| (exit::OTHER, m))?;
-    }
+    // summary.csv is rebuilt from the point folders under the summary lock, by shards and
+    // by unsharded sweeps alike: two sweeps run at once into one folder (each solving the
+    // points the other has not locked) leave one summary with the rows of both.
+    merge_summary(&out).map_err(|m| (exit::OTHER, m))?;
     let mut code = codes.iter().copied().max().unwrap_or(exit::SUCCESS);
     let not_run = to_do - done;
     if not_run > 0 {

@@ -72,6 +72,16 @@ pub struct Quality {
     /// balance_abs / max(|E_N - E_0|, |W|, max_n |E_n - E_0|) (0 when all three vanish).
     #[serde(with = "super::numbers::one")]
     pub balance_rel: f64,
+    /// The imbalance along the motion, max_n |E_n - E_0 - W_n| \[J\] (0 in files written
+    /// before it existed).
+    #[serde(default, with = "super::numbers::one")]
+    pub balance_max_abs: f64,
+    /// balance_max_abs over the same reference as balance_rel.
+    #[serde(default, with = "super::numbers::one")]
+    pub balance_max_rel: f64,
+    /// The node n of the largest imbalance.
+    #[serde(default)]
+    pub balance_max_node: usize,
     /// |u_{n+1,i} - u_{n,i}| per interval and coordinate (rad, or m for translations).
     #[serde(with = "super::numbers::rows")]
     pub joint_step: Vec<Vec<f64>>,
@@ -285,11 +295,18 @@ pub fn assess(
     // Relative to the energy the motion moves: the net change, the work, or the largest
     // excursion from E_0 (a rest-to-rest motion at one level has no net change).
     let reference = energy_change.abs().max(work_total.abs()).max(excursion);
-    let balance_rel = if reference > 0.0 {
-        balance_abs / reference
-    } else {
-        0.0
-    };
+    let relative = |a: f64| if reference > 0.0 { a / reference } else { 0.0 };
+    let balance_rel = relative(balance_abs);
+    let (balance_max_node, balance_max_abs) = energy
+        .iter()
+        .zip(&work)
+        .map(|(e, w)| (e - energy[0] - w).abs())
+        .enumerate()
+        .fold(
+            (0, 0.0f64),
+            |best, (n, v)| if v > best.1 { (n, v) } else { best },
+        );
+    let balance_max_rel = relative(balance_max_abs);
     let rotational = rotational_dofs(&problem.system);
     let d = problem.dofs();
     let joint_step: Vec<Vec<f64>> =
@@ -344,6 +361,9 @@ pub fn assess(
         work_total,
         balance_abs,
         balance_rel,
+        balance_max_abs,
+        balance_max_rel,
+        balance_max_node,
         joint_step,
         max_joint_step,
         rotational,
@@ -371,6 +391,15 @@ fn warnings(problem: &OptimalControlProblem, q: &Quality, t: &Thresholds) -> Vec
             100.0 * q.balance_rel,
             q.energy_change,
             q.work_total,
+            100.0 * t.balance_rel
+        ));
+    }
+    if q.balance_max_rel > t.balance_rel && q.balance_rel <= t.balance_rel {
+        out.push(format!(
+            "work-energy balance off by {:.2} % along the motion (|E_n - E_0 - W_n| = {:.4e} J at node {}; threshold {} %)",
+            100.0 * q.balance_max_rel,
+            q.balance_max_abs,
+            q.balance_max_node,
             100.0 * t.balance_rel
         ));
     }

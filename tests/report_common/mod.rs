@@ -118,6 +118,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
         quality: None,
         refinement: None,
         scale_check: None,
+        kkt: None,
         muscles: None,
         a: None,
         e: None,
