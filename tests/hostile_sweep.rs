@@ -318,9 +318,10 @@ fn shards_started_at_once_share_one_folder() {
     assert_eq!(code(&o), Some(1), "{}", err(&o));
 }
 
-/// Two unsharded sweeps started at once into one folder: each point is solved once (the
-/// point locks), and the summary the last one leaves lists every point solved, whichever
-/// process solved it (it is rebuilt from the point folders under the summary lock).
+/// Two unsharded sweeps started at once into one folder: a point is never solved by both at
+/// once (the point locks), a point the other sweep has solved meanwhile is taken as it is,
+/// and the summary the last one leaves lists every point solved, whichever process solved
+/// it (it is rebuilt from the point folders under the summary lock).
 #[test]
 fn concurrent_unsharded_sweeps_leave_one_complete_summary() {
     let dir = fresh("concurrent_unsharded");
@@ -338,8 +339,10 @@ fn concurrent_unsharded_sweeps_leave_one_complete_summary() {
                 .unwrap()
         })
         .collect();
+    // 0, or 7 (interrupted) for a sweep that found a point busy in the other one.
     for mut c in children {
-        assert!(c.wait().unwrap().success());
+        let code = c.wait().unwrap().code();
+        assert!(matches!(code, Some(0) | Some(7)), "exit {code:?}");
     }
     let summary = std::fs::read_to_string(dir.join("o/summary.csv")).unwrap();
     let rows: Vec<&str> = summary.lines().skip(1).collect();

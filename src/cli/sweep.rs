@@ -539,9 +539,11 @@ struct Job {
 
 /// Locks the point for this sweep: an exclusive lock (flock) on its solve.log, which the
 /// worker inherits as its stdout and stderr, so that the lock lasts while the worker
-/// runs even if the sweep dies. None: another process holds it (the point is being
-/// solved). Then clears the point's old results and writes its scenario.toml.
-fn lock_point(p: &Point, warm: Option<&Path>) -> Result<Option<std::fs::File>, String> {
+/// runs even if the sweep dies. [`PointLock::Busy`]: another process holds it (the point
+/// is being solved); [`PointLock::Solved`]: another process solved it since this sweep
+/// started (the lock is released at once). Otherwise clears the point's old results and
+/// writes its scenario.toml.
+fn lock_point(p: &Point, warm: Option<&Path>) -> Result<PointLock, String> {
     std::fs::create_dir_all(&p.dir).map_err(|e| format!("{}: {e}", p.dir.display()))?;
     let log_path = p.dir.join("solve.log");
     let mut log = std::fs::OpenOptions::new()
@@ -552,10 +554,13 @@ fn lock_point(p: &Point, warm: Option<&Path>) -> Result<Option<std::fs::File>, S
         .map_err(|e| format!("{}: {e}", log_path.display()))?;
     match log.try_lock() {
         Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => return Ok(None),
+        Err(std::fs::TryLockError::WouldBlock) => return Ok(PointLock::Busy),
         Err(std::fs::TryLockError::Error(e)) => {
             return Err(format!("{}: cannot lock: {e}", log_path.display()))
         }
+    }
+    if let Some(f) = already_solved(p) {
+        return Ok(PointLock::Solved(Box::new(f)));
     }
     log.set_len(0)
         .map_err(|e| format!("{}: {e}", log_path.display()))?;
@@ -572,7 +577,17 @@ fn lock_point(p: &Point, warm: Option<&Path>) -> Result<Option<std::fs::File>, S
         "{WARM_PREFIX}{}",
         warm.map_or("none".to_string(), |w| w.display().to_string())
     );
-    Ok(Some(log))
+    Ok(PointLock::Free(log))
+}
+
+/// What [`lock_point`] found.
+enum PointLock {
+    /// Another process is solving the point.
+    Busy,
+    /// Another process has solved it (its solution).
+    Solved(Box<SolutionFile>),
+    /// Locked for this sweep: the point's solve.log.
+    Free(std::fs::File),
 }
 
 /// Starts `dmocc solve` on a locked point (`log`: its locked solve.log).
@@ -772,8 +787,20 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             let p = &points[i];
             let warm = nearest(&axes, p, &solved).map(Path::to_path_buf);
             let started = match lock_point(p, warm.as_deref()) {
-                Ok(Some(log)) => spawn(p, warm.as_deref(), log).map(Some),
-                Ok(None) => Ok(None),
+                Ok(PointLock::Free(log)) => spawn(p, warm.as_deref(), log).map(Some),
+                Ok(PointLock::Busy) => Ok(None),
+                Ok(PointLock::Solved(f)) => {
+                    // Solved by another sweep since this one started: taken as it is.
+                    rows[i] = Row {
+                        warm: warm_on_disk(&p.dir),
+                        ..Row::from_file(&f, Some(exit::SUCCESS))
+                    };
+                    solved.push((p.at.clone(), p.dir.join("solution.json")));
+                    codes.push(exit::SUCCESS);
+                    skipped += 1;
+                    done += 1;
+                    continue;
+                }
                 Err(m) => Err(m),
             };
             match started {
