@@ -1,9 +1,11 @@
 //! `dmocc compare`: the four criteria of the paper, solved and compared.
+use super::jobs::{note_early_stop, run_groups, worker_args, Group, JobsArgs, Outcome};
 use super::output::{load, with_criterion, write_solution};
 use super::progress::{install_interrupt_handler, interrupted, Progress};
 use super::{exit, status_code, Overrides};
+use dmocc::ocp::multistart::solve_multi;
 use dmocc::ocp::redundant::REDUNDANT_CRITERIA;
-use dmocc::ocp::solve::{solve, TranscriptionKind};
+use dmocc::ocp::solve::TranscriptionKind;
 use dmocc::ocp::PAPER_CRITERIA;
 use dmocc::report::SolutionFile;
 use std::path::PathBuf;
@@ -21,6 +23,8 @@ pub struct CompareArgs {
     criteria: Option<Vec<String>>,
     #[command(flatten)]
     overrides: Overrides,
+    #[command(flatten)]
+    jobs: JobsArgs,
 }
 
 /// Runs `dmocc compare`.
@@ -80,63 +84,113 @@ pub fn run(a: CompareArgs) -> u8 {
         scenarios.push(s);
     }
     install_interrupt_handler();
-    let dir = a.out.unwrap_or_else(|| super::default_out(&base.name));
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| super::default_out(&base.name));
     let mut files: Vec<SolutionFile> = Vec::new();
     let mut worst = exit::SUCCESS;
-    for (name, s) in names.iter().zip(&scenarios) {
-        let mut progress = Progress::new(name, a.overrides.quiet);
-        let result = solve(&s.problem, None, &s.options, &mut |k, r| {
-            progress.update(k, r)
-        });
-        progress.finish();
-        let sol = match result {
-            Ok(sol) => sol,
-            Err(e) => {
-                let (code, message) = super::output::solve_error(s, &e);
-                eprintln!("error: {name}: {message}");
-                worst = worst.max(code);
-                continue;
-            }
-        };
-        match write_solution(&dir.join(super::paths::component(name)), s, &sol) {
-            Ok(f) => {
-                say!(
-                    "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",
-                    sol.status.to_string(),
-                    sol.objective,
-                    sol.iterations,
-                    sol.solve_seconds,
-                    sol.starts.reached_best,
-                    sol.starts.tried
-                );
-                say!(
-                    "{:<20} {}",
-                    "",
-                    dmocc::report::quality_summary::quality_line(&sol.quality)
-                );
-                files.push(f);
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                worst = worst.max(exit::OTHER);
+    let early = a.jobs.early_stop();
+    let total: usize = scenarios.iter().map(|s| s.options.starts).sum();
+    if a.jobs.jobs().min(total) <= 1 {
+        for (name, s) in names.iter().zip(&scenarios) {
+            let mut progress = Progress::new(name, a.overrides.quiet);
+            let result = solve_multi(&s.problem, None, &s.options, early, &mut |k, r| {
+                progress.update(k, r)
+            });
+            progress.finish();
+            let result = result.map_err(|e| super::output::solve_error(s, &e));
+            record(&dir, name, s, result, &mut files, &mut worst);
+            if interrupted() {
+                break;
             }
         }
-        if let Some(e) = &sol.error {
-            eprintln!("error: {name}: evaluation failed: {e}; wrote the last point evaluated");
-        }
-        let code = if sol.starts.interrupted {
-            exit::INTERRUPTED
-        } else {
-            status_code(sol.status)
-        };
-        if code != exit::SUCCESS {
-            worst = worst.max(code);
-        }
-        if interrupted() {
-            break;
-        }
+    } else {
+        let groups: Vec<Group> = names
+            .iter()
+            .zip(&scenarios)
+            .map(|(name, s)| Group {
+                label: name.clone(),
+                problem: &s.problem,
+                starts: s.options.starts,
+                args: worker_args(&a.scenario, Some(name), None, &a.overrides),
+                invalid: s
+                    .problem
+                    .validate()
+                    .err()
+                    .map(|e| super::output::solve_error(s, &e.into())),
+            })
+            .collect();
+        run_groups(
+            &groups,
+            a.jobs.jobs(),
+            early,
+            a.overrides.quiet,
+            &mut |g, result| record(&dir, &names[g], &scenarios[g], result, &mut files, &mut worst),
+        );
     }
     finish_comparison(&base, &dir, &files, &skipped, worst)
+}
+
+/// Writes one criterion's solution and prints its lines; `worst` takes its exit code.
+fn record(
+    dir: &std::path::Path,
+    name: &str,
+    s: &dmocc::scenario::Scenario,
+    result: Outcome,
+    files: &mut Vec<SolutionFile>,
+    worst: &mut u8,
+) {
+    let (sol, stopped_early) = match result {
+        Ok(r) => r,
+        Err((code, message)) => {
+            eprintln!("error: {name}: {message}");
+            *worst = (*worst).max(code);
+            return;
+        }
+    };
+    let dir = dir.join(super::paths::component(name));
+    match write_solution(&dir, s, &sol) {
+        Ok(mut f) => {
+            if let Err(e) = note_early_stop(&dir, &mut f, stopped_early.as_ref()) {
+                eprintln!("error: {e}");
+                *worst = (*worst).max(exit::OTHER);
+            }
+            say!(
+                "{name:<20} {:<28} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  starts {}/{}",
+                sol.status.to_string(),
+                sol.objective,
+                sol.iterations,
+                sol.solve_seconds,
+                sol.starts.reached_best,
+                sol.starts.tried
+            );
+            say!(
+                "{:<20} {}",
+                "",
+                dmocc::report::quality_summary::quality_line(&sol.quality)
+            );
+            if let Some(e) = &stopped_early {
+                say!("{:<20} early stop: {}", "", e.reason());
+            }
+            files.push(f);
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            *worst = (*worst).max(exit::OTHER);
+        }
+    }
+    if let Some(e) = &sol.error {
+        eprintln!("error: {name}: evaluation failed: {e}; wrote the last point evaluated");
+    }
+    let code = if sol.starts.interrupted {
+        exit::INTERRUPTED
+    } else {
+        status_code(sol.status)
+    };
+    if code != exit::SUCCESS {
+        *worst = (*worst).max(code);
+    }
 }
 
 /// Prints Table 2 and the cross table and writes the figures and the report.

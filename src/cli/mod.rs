@@ -14,6 +14,8 @@ macro_rules! say {
 
 mod check;
 mod compare;
+mod jobs;
+mod jobs_worker;
 mod muscles;
 mod output;
 mod paths;
@@ -103,6 +105,9 @@ enum Command {
     /// when every point of the shard succeeded, else the largest exit code of its points
     /// (the codes of `dmocc --help`); 7 when interrupted before every point was solved.
     Sweep(sweep::SweepArgs),
+    /// (For `--jobs`.) Solve one start of a multi-start and write the result on stdout.
+    #[command(hide = true)]
+    SolveStart(jobs_worker::WorkerArgs),
 }
 
 /// Common overrides of a scenario.
@@ -172,6 +177,7 @@ pub fn run() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::SolveStart(a) => jobs_worker::run(a),
     };
     ExitCode::from(code)
 }

@@ -2,7 +2,7 @@
 use super::output::{load, warm_start, write_solution};
 use super::progress::{install_interrupt_handler, Progress};
 use super::{exit, status_code, Overrides};
-use dmocc::ocp::solve::solve;
+use dmocc::ocp::multistart::solve_multi;
 use std::path::PathBuf;
 
 /// Arguments of `dmocc solve`.
@@ -35,6 +35,8 @@ pub struct SolveArgs {
     exit_with_parent: bool,
     #[command(flatten)]
     overrides: Overrides,
+    #[command(flatten)]
+    jobs: super::jobs::JobsArgs,
 }
 
 /// Runs `dmocc solve`.
@@ -77,15 +79,9 @@ pub fn run(a: SolveArgs) -> u8 {
     if a.exit_with_parent {
         super::progress::watch_parent();
     }
-    let mut progress = Progress::new(&name, a.overrides.quiet);
-    let result = solve(&s.problem, start.as_ref(), &s.options, &mut |k, r| {
-        progress.update(k, r)
-    });
-    progress.finish();
-    let sol = match result {
-        Ok(sol) => sol,
-        Err(e) => {
-            let (code, message) = super::output::solve_error(&s, &e);
+    let (sol, stopped_early) = match solve_starts(&a, &s, start.as_ref(), &name) {
+        Ok(r) => r,
+        Err((code, message)) => {
             eprintln!("error: {message}");
             return code;
         }
@@ -137,7 +133,7 @@ pub fn run(a: SolveArgs) -> u8 {
     let dir = a
         .out
         .unwrap_or_else(|| super::default_out(&s.name).join(super::paths::component(&name)));
-    let file = match write_solution(&dir, &s, &sol) {
+    let mut file = match write_solution(&dir, &s, &sol) {
         Ok(mut f) => {
             if levels.is_some() {
                 f.refinement = levels;
@@ -153,6 +149,10 @@ pub fn run(a: SolveArgs) -> u8 {
             return exit::OTHER;
         }
     };
+    if let Err(e) = super::jobs::note_early_stop(&dir, &mut file, stopped_early.as_ref()) {
+        eprintln!("error: {e}");
+        return exit::OTHER;
+    }
     say!(
         "{name}: {}  objective {:.10e}  iterations {}  time {:.3} s  starts {}/{} reached the best",
         sol.status,
@@ -162,6 +162,9 @@ pub fn run(a: SolveArgs) -> u8 {
         sol.starts.reached_best,
         sol.starts.tried
     );
+    if let Some(e) = &stopped_early {
+        say!("  early stop: {}", e.reason());
+    }
     let r = &file.residuals;
     say!(
         "  residuals: DEL {:.1e}, pi_0 {:.1e}, pi_N {:.1e}, target {:.1e} m, bounds {:.1e}, g(q) {:.1e}",
@@ -189,6 +192,51 @@ pub fn run(a: SolveArgs) -> u8 {
         return exit::INTERRUPTED;
     }
     status_code(sol.status)
+}
+
+/// The multi-start: in this process (`--jobs 1`, or a single start), else by worker
+/// processes (see [`super::jobs`]); the same result either way.
+fn solve_starts(
+    a: &SolveArgs,
+    s: &dmocc::scenario::Scenario,
+    start: Option<&dmocc::ocp::Iterate>,
+    name: &str,
+) -> super::jobs::Outcome {
+    let jobs = a.jobs.jobs().min(s.options.starts);
+    let early = a.jobs.early_stop();
+    if jobs <= 1 {
+        let mut progress = Progress::new(name, a.overrides.quiet);
+        let r = solve_multi(&s.problem, start, &s.options, early, &mut |k, r| {
+            progress.update(k, r)
+        });
+        progress.finish();
+        return r.map_err(|e| super::output::solve_error(s, &e));
+    }
+    s.problem
+        .validate()
+        .map_err(|e| super::output::solve_error(s, &e.into()))?;
+    let group = super::jobs::Group {
+        label: name.to_string(),
+        problem: &s.problem,
+        starts: s.options.starts,
+        args: super::jobs::worker_args(
+            &a.scenario,
+            a.criterion.as_deref(),
+            a.warm_start.as_deref(),
+            &a.overrides,
+        ),
+        invalid: None,
+    };
+    let mut outcome = None;
+    super::jobs::run_groups(&[group], jobs, early, a.overrides.quiet, &mut |_, o| {
+        outcome = Some(o)
+    });
+    outcome.unwrap_or_else(|| {
+        Err((
+            exit::INTERRUPTED,
+            format!("{}: interrupted before the first start", s.file),
+        ))
+    })
 }
 
 /// Writes the starting trajectory as DIR/guess.json.

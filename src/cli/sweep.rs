@@ -585,7 +585,10 @@ fn spawn(p: &Point, warm: Option<&Path>, log: std::fs::File) -> Result<Child, St
         .arg("--out")
         .arg(&p.dir)
         .arg("--quiet")
-        .arg("--exit-with-parent");
+        .arg("--exit-with-parent")
+        // The sweep's --jobs already fills the cores: each point's starts in its worker.
+        .arg("--jobs")
+        .arg("1");
     if let Some(w) = warm {
         cmd.arg("--warm-start").arg(w);
     }

@@ -10,6 +10,7 @@ pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;
 pub mod lifted_jerk;
+pub mod multistart;
 pub mod muscle_driven;
 pub mod numbers;
 pub mod problem;

@@ -457,74 +457,15 @@ pub fn starting_guesses(problem: &OptimalControlProblem, count: usize, seed: u64
     out
 }
 
-/// Solves with `options.starts` starts and keeps the best converged one.
+/// Solves with `options.starts` starts and keeps the best converged one (every start is
+/// tried: no early stop; see [`super::multistart::solve_multi`]).
 pub fn solve(
     problem: &OptimalControlProblem,
     start: Option<&Iterate>,
     options: &SolveOptions,
     progress: &mut dyn FnMut(usize, &IterationRecord) -> bool,
 ) -> Result<OcpSolution, SolveError> {
-    problem.validate()?;
-    let mut guesses = starting_guesses(problem, options.starts.max(1), options.seed);
-    if let Some(s) = start {
-        guesses[0] = s.clone();
-    }
-    let mut best: Option<OcpSolution> = None;
-    let mut objectives = Vec::new();
-    let mut seconds = 0.0;
-    let mut times = CallbackTimes::default();
-    let mut best_index = 0;
-    let mut interrupted = false;
-    for (k, guess) in guesses.iter().enumerate() {
-        let sol = solve_from_with(
-            problem,
-            guess,
-            &options.settings,
-            options.transcription,
-            &mut |r| progress(k, r),
-        )?;
-        let stopped = sol.status == Status::UserRequestedStop;
-        seconds += sol.solve_seconds;
-        times.accumulate(&sol.callback_times);
-        objectives.push(if sol.status.is_success() {
-            sol.objective
-        } else {
-            f64::NAN
-        });
-        let better = match &best {
-            None => true,
-            Some(b) => {
-                (sol.status.is_success() && !b.status.is_success())
-                    || (sol.status.is_success() == b.status.is_success()
-                        && sol.objective < b.objective)
-            }
-        };
-        if better {
-            best = Some(sol);
-            best_index = k;
-        }
-        if stopped {
-            interrupted = true;
-            break;
-        }
-    }
-    let mut best = best.expect("at least one start");
-    let converged = objectives.iter().filter(|o| o.is_finite()).count();
-    let reached_best = objectives
-        .iter()
-        .filter(|o| (*o - best.objective).abs() <= 1e-6 * best.objective.abs().max(1e-300))
-        .count();
-    best.solve_seconds = seconds;
-    best.callback_times = times;
-    best.starts = StartSummary {
-        tried: objectives.len(),
-        converged,
-        reached_best,
-        best: best_index,
-        objectives,
-        interrupted,
-    };
-    Ok(best)
+    super::multistart::solve_multi(problem, start, options, None, progress).map(|(s, _)| s)
 }
 
 /// The value of every named criterion on a trajectory (the cross table's rows).

@@ -90,6 +90,10 @@ pub struct Starts {
     /// the result is the best of the starts tried, and a sweep solves the point again.
     #[serde(default)]
     pub interrupted: bool,
+    /// Why the multi-start stopped before its last start by the early-stop rule
+    /// (`--early-stop`, see README), if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_early: Option<String>,
 }
 
 /// The contents of `solution.json`.
@@ -288,6 +292,7 @@ impl SolutionFile {
                     .map(|o| o.is_finite().then_some(*o))
                     .collect(),
                 interrupted: solution.starts.interrupted,
+                stopped_early: None,
             },
             history: solution.history.iter().map(history_row).collect(),
             error: solution.error.clone(),

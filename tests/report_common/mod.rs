@@ -103,6 +103,7 @@ pub fn synthetic(criterion: &str, k: usize, n: usize) -> SolutionFile {
             best: 0,
             objectives: vec![Some(1.0)],
             interrupted: false,
+            stopped_early: None,
         },
         history: (0..12)
             .map(|i| HistoryRow {
