@@ -126,7 +126,16 @@ pub fn run(a: CompareArgs) -> u8 {
             a.jobs.jobs(),
             early,
             a.overrides.quiet,
-            &mut |g, result| record(&dir, &names[g], &scenarios[g], result, &mut files, &mut worst),
+            &mut |g, result| {
+                record(
+                    &dir,
+                    &names[g],
+                    &scenarios[g],
+                    result,
+                    &mut files,
+                    &mut worst,
+                )
+            },
         );
     }
     finish_comparison(&base, &dir, &files, &skipped, worst)

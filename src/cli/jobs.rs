@@ -309,7 +309,9 @@ fn collect_finished(running: &mut Vec<Worker>, groups: &[Group], states: &mut [S
                 Ok(s) => s.to_string(),
                 Err(e) => e.to_string(),
             };
-            StartOutcome::Died(format!("its worker process gave no result ({how}; {why}){last}"))
+            StartOutcome::Died(format!(
+                "its worker process gave no result ({how}; {why}){last}"
+            ))
         });
         states[w.group].waiting.insert(w.start, outcome);
     }
@@ -331,8 +333,9 @@ fn read_result(out: &[u8], problem: &OptimalControlProblem) -> Result<StartOutco
 
 /// Kills the running workers of group `g` (their results are not needed).
 fn cancel(running: &mut Vec<Worker>, g: usize) {
-    let (mut mine, rest): (Vec<Worker>, Vec<Worker>) =
-        std::mem::take(running).into_iter().partition(|w| w.group == g);
+    let (mut mine, rest): (Vec<Worker>, Vec<Worker>) = std::mem::take(running)
+        .into_iter()
+        .partition(|w| w.group == g);
     *running = rest;
     cancel_all(&mut mine);
 }

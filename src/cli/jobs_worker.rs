@@ -94,8 +94,12 @@ struct WireRecord {
 }
 
 fn times_of(t: &CallbackTimes) -> [(usize, u64); 5] {
-    [t.f, t.grad_f, t.g, t.jac_g, t.h]
-        .map(|c| (c.count, u64::try_from(c.total.as_nanos()).unwrap_or(u64::MAX)))
+    [t.f, t.grad_f, t.g, t.jac_g, t.h].map(|c| {
+        (
+            c.count,
+            u64::try_from(c.total.as_nanos()).unwrap_or(u64::MAX),
+        )
+    })
 }
 
 fn times_from(t: &[(usize, u64); 5]) -> CallbackTimes {

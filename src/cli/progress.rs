@@ -35,7 +35,12 @@ pub fn watch_parent() {
         let mut sink = [0u8; 64];
         let mut stdin = std::io::stdin();
         while matches!(std::io::Read::read(&mut stdin, &mut sink), Ok(n) if n > 0) {}
-        eprintln!("the sweep that started this worker has ended: stopping");
+        // Not eprintln!: stderr may be a pipe to the parent that is gone (a panic here
+        // would end this thread before the stop).
+        let _ = writeln!(
+            std::io::stderr(),
+            "the process that started this worker has ended: stopping"
+        );
         request_stop();
         std::thread::sleep(std::time::Duration::from_secs(30));
         std::process::exit(130);
