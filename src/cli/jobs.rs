@@ -287,12 +287,9 @@ fn advance(group: &Group, st: &mut State) -> bool {
 fn collect_finished(running: &mut Vec<Worker>, groups: &[Group], states: &mut [State]) {
     let mut k = 0;
     while k < running.len() {
-        match running[k].child.try_wait() {
-            Ok(None) => {
-                k += 1;
-                continue;
-            }
-            Ok(Some(_)) | Err(_) => {}
+        if let Ok(None) = running[k].child.try_wait() {
+            k += 1;
+            continue;
         }
         let mut w = running.swap_remove(k);
         let status = w.child.wait();
