@@ -11,6 +11,7 @@ pub mod initial_guess;
 pub mod iterate;
 pub mod kkt_check;
 pub mod lifted_jerk;
+pub mod multistart;
 pub mod muscle_driven;
 pub mod numbers;
 pub mod problem;
