@@ -14,6 +14,8 @@ pub struct ProblemBuilder {
     problem: OptimalControlProblem,
     criterion: Option<String>,
     error: Option<String>,
+    /// User-defined cost terms added to the criterion by `build` ([`ProblemBuilder::custom_cost`]).
+    custom_costs: Vec<(f64, std::sync::Arc<dyn super::criteria::CostTerm>)>,
 }
 
 impl ProblemBuilder {
@@ -39,9 +41,11 @@ impl ProblemBuilder {
                 criterion: Criterion { terms: Vec::new() },
                 path_constraints: Vec::new(),
                 max_step: Some(super::problem::DEFAULT_MAX_STEP_DEG.to_radians()),
+                custom_constraints: Vec::new(),
             },
             criterion: Some("min_effort".into()),
             error: None,
+            custom_costs: Vec::new(),
         }
     }
 
@@ -220,6 +224,8 @@ impl ProblemBuilder {
             })?;
             self.problem.criterion = Criterion::single(term);
         }
+        let custom = std::mem::take(&mut self.custom_costs);
+        self.problem.criterion.terms.extend(custom);
         self.problem.validate()?;
         Ok(self.problem)
     }
@@ -234,5 +240,30 @@ impl OptimalControlProblem {
         options: &super::solve::SolveOptions,
     ) -> Result<super::solve::OcpSolution, super::solve::SolveError> {
         super::solve::solve(self, None, options, &mut |_, _| true)
+    }
+}
+
+impl ProblemBuilder {
+    /// Adds `weight` J to the criterion, J a user-defined cost term with derivatives by
+    /// automatic differentiation ([`crate::ocp::custom`]): the criterion becomes the named
+    /// one (min_effort unless [`ProblemBuilder::criterion`] says otherwise) plus the custom
+    /// terms. For custom terms alone, give `weighted_criterion(Criterion { terms: vec![] })`
+    /// first.
+    pub fn custom_cost(mut self, weight: f64, term: super::custom::CustomCost) -> Self {
+        if !weight.is_finite() {
+            self.error = Some(format!(
+                "custom_cost: the weight of `{}` is {weight}, it must be finite",
+                super::criteria::CostTerm::name(&term)
+            ));
+        }
+        self.custom_costs.push((weight, std::sync::Arc::new(term)));
+        self
+    }
+
+    /// Adds a user-defined constraint lower <= g <= upper (at every node or at one time)
+    /// with derivatives by automatic differentiation ([`crate::ocp::custom`]).
+    pub fn custom_constraint(mut self, constraint: super::custom::CustomConstraint) -> Self {
+        self.problem.custom_constraints.push(constraint);
+        self
     }
 }

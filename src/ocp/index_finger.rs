@@ -48,5 +48,6 @@ pub fn index_finger_problem(criterion: &str, intervals: usize) -> Option<Optimal
         path_constraints: Vec::new(),
         // The spec's discrete problem has no per-step bound.
         max_step: None,
+        custom_constraints: Vec::new(),
     })
 }

@@ -6,6 +6,7 @@
 pub mod builder;
 pub mod checks;
 pub mod criteria;
+pub mod custom;
 pub mod index_finger;
 pub mod initial_guess;
 pub mod iterate;

@@ -141,6 +141,9 @@ pub struct OptimalControlProblem {
     /// turns that the directors cannot see); the bound keeps the optimiser away from them.
     /// Default of the builder and the scenario files: [`DEFAULT_MAX_STEP_DEG`].
     pub max_step: Option<f64>,
+    /// User-defined constraints lower <= g(values at node n) <= upper with derivatives by
+    /// automatic differentiation ([`crate::ocp::custom`]; reduced transcription only).
+    pub custom_constraints: Vec<crate::ocp::custom::CustomConstraint>,
 }
 
 /// The durations \[s\] for which the NLP is numerically meaningful.
@@ -305,6 +308,12 @@ impl OptimalControlProblem {
         }
         if self.criterion.terms.is_empty() {
             return Err(ProblemError::Invalid("the criterion has no terms".into()));
+        }
+        for (_, term) in &self.criterion.terms {
+            term.check(self).map_err(ProblemError::Invalid)?;
+        }
+        for c in &self.custom_constraints {
+            c.check(self).map_err(ProblemError::Invalid)?;
         }
         Ok(())
     }

@@ -129,6 +129,12 @@ impl RedundantTranscription {
                     .into(),
             ));
         }
+        if !problem.custom_constraints.is_empty() {
+            return Err(ProblemError::Invalid(
+                "the redundant transcription takes no custom constraints (ocp::custom; use the reduced one)"
+                    .into(),
+            ));
+        }
         if problem.system.springs().is_some() || problem.initial.free {
             return Err(ProblemError::Invalid(
                 "the redundant transcription has no joint springs and a fixed u_0".into(),

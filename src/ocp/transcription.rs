@@ -12,7 +12,9 @@
 //! 5. the workspace constraints lower <= a . x(u_n) <= upper at n = 1..N, and at n = 0
 //!    when u_0 is free (a fixed u_0 is checked by [`OptimalControlProblem::validate`]);
 //! 6. the per-step bounds -Delta <= u_{n+1,i} - u_{n,i} <= Delta on every rotational joint
-//!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`).
+//!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`);
+//! 7. the user-defined constraints lower <= g(values at node n) <= upper
+//!    ([`super::custom`], derivatives by automatic differentiation; unscaled rows).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -116,6 +118,7 @@ pub struct Transcription {
     final_rows: FinalRows,
     path_rows: Vec<PathRow>,
     step_rows: Vec<StepRow>,
+    custom_rows: Vec<super::custom::CustomRows>,
     rotational: Vec<bool>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
@@ -247,9 +250,12 @@ impl Transcription {
                 }
             }
         }
+        let (custom_rows, row) = super::custom::layout_rows(&problem, &layout, start, row)
+            .map_err(ProblemError::Invalid)?;
         let mut t = Transcription {
             path_rows,
             step_rows,
+            custom_rows,
             rotational: super::quality::rotational_dofs(&problem.system),
             scaling: ScalingFactors {
                 objective: 1.0,
@@ -584,6 +590,7 @@ impl Transcription {
         for sr in &self.step_rows {
             g[sr.row] = it.u[sr.node + 1][sr.dof] - it.u[sr.node][sr.dof];
         }
+        super::custom::residuals(&self.problem, &self.custom_rows, it, &mut g);
         g
     }
 
@@ -639,11 +646,18 @@ impl Transcription {
         if let Some(first) = self.step_rows.first() {
             out.push((first.row, self.step_rows.len(), "step"));
         }
+        if let (Some(first), Some(last)) = (self.custom_rows.first(), self.custom_rows.last()) {
+            let count = last.first_row + last.count - first.first_row;
+            out.push((first.first_row, count, "custom"));
+        }
         out
     }
 
     fn row_scale(&self, row: usize) -> f64 {
         if !self.use_scaling {
+            return 1.0;
+        }
+        if self.custom_rows.first().is_some_and(|c| row >= c.first_row) {
             return 1.0;
         }
         if self.step_rows.first().is_some_and(|p| row >= p.row) {
@@ -743,6 +757,7 @@ impl Transcription {
             emit(sr.row, Var::U(sr.node, sr.dof), -1.0);
             emit(sr.row, Var::U(sr.node + 1, sr.dof), 1.0);
         }
+        super::custom::emit_jacobian(&self.problem, &self.custom_rows, it, emit);
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
@@ -807,6 +822,7 @@ impl Transcription {
                 .hessian_contracted(&it.nodes[pr.node], &(pc.direction * lambda[pr.row]));
             add_u_block(sink, pr.node, pr.node, &block, 1.0);
         }
+        super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, sink);
     }
 
     fn cached(&mut self, x: &[f64]) -> &Iterate {
@@ -949,6 +965,7 @@ impl Problem for Transcription {
             g_l[first_row + rows.nrows()] = super::problem::ORIENTATION_TRACE_LOWER;
             g_u[first_row + rows.nrows()] = f64::INFINITY;
         }
+        super::custom::bounds(&self.problem, &self.custom_rows, g_l, g_u);
     }
 
     fn initial_point(&self, x: &mut [f64]) {

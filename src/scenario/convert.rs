@@ -842,6 +842,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         criterion,
         path_constraints,
         max_step,
+        custom_constraints: Vec::new(),
     };
     check_initial_path(&ctx, &problem, &path_entry)?;
     problem

@@ -44,6 +44,12 @@ pub trait CostTerm: Debug + Send + Sync {
     fn rest_jerk_point(&self) -> Option<&BodyPoint> {
         None
     }
+    /// Whether the term applies to `problem` (its grid, its nodes); the message says why
+    /// not. [`OptimalControlProblem::validate`](crate::ocp::OptimalControlProblem::validate)
+    /// calls it. Every built-in term applies to every problem.
+    fn check(&self, _problem: &crate::ocp::OptimalControlProblem) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// A weighted sum of cost terms, sum_i w_i J_i.
