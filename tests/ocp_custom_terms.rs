@@ -82,7 +82,7 @@ impl NodeCost for Stencil {
     }
     fn reads(&self) -> Reads {
         Reads {
-            u: -1..=1,
+            u: Some(-1..=1),
             tau: Some(0..=1),
         }
     }
@@ -91,7 +91,7 @@ impl NodeCost for Stencil {
         let b = v.point(&self.0);
         let c = v.point_at(1, &self.0);
         let acc = c - b * D::from(2.0) + a;
-        acc.norm_squared() + v.u()[1].sin() * v.tau()[0] * v.tau_at(1)[1]
+        acc.dot(&acc) + v.u()[1].sin() * v.tau()[0] * v.tau_at(1)[1]
     }
 }
 
@@ -104,7 +104,7 @@ impl NodeCost for Effort {
         "effort".into()
     }
     fn reads(&self) -> Reads {
-        Reads::node_and_torque()
+        Reads::torque()
     }
     fn eval<D: Real>(&self, v: &NodeValues<'_, D>) -> D {
         v.tau().iter().fold(D::from(0.0), |s, &t| s + t * t)
@@ -293,7 +293,7 @@ fn nlp_derivatives_with_custom_terms_match_central_differences() {
 #[test]
 fn derivative_checker_finds_no_error_with_custom_terms() {
     for free in [false, true] {
-        let p = full_problem(8, free);
+        let p = full_problem(10, free);
         let guess = default_guess(&p);
         let mut nlp = Scaled::new(Transcription::new(p, &guess).unwrap());
         let x = random_point(&nlp.inner, 31 + free as u64);

@@ -27,7 +27,7 @@ use std::sync::Arc;
 ///         "effort".into()
 ///     }
 ///     fn reads(&self) -> Reads {
-///         Reads::node_and_torque()
+///         Reads::torque()
 ///     }
 ///     fn eval<D: Real>(&self, v: &NodeValues<'_, D>) -> D {
 ///         v.tau().iter().fold(D::from(0.0), |s, &t| s + t * t)

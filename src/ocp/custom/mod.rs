@@ -4,7 +4,7 @@
 //! over the scalar type `D` ([`Real`]: `f64` or one of num-dual's dual numbers):
 //!
 //! - the joint coordinates u_{n+o} and torques tau_{n+o} for the offsets o it declares in
-//!   [`Reads`] (default u_n only; `Reads { u: -1..=1, .. }` for a central difference);
+//!   [`Reads`] (default u_n only; `Reads { u: Some(-1..=1), .. }` for a central difference);
 //! - the time t_n = n dt;
 //! - body-point positions x(F(u_{n+o})) from the mechanics ([`NodeValues::point`]), and the
 //!   director coordinates q = F(u) themselves ([`NodeValues::configuration_at`]), which the

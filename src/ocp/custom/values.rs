@@ -12,11 +12,14 @@ use std::ops::RangeInclusive;
 /// The offsets o of the values u_{n+o} and tau_{n+o} that a term reads at node n.
 ///
 /// The default reads u_n only. The term is defined at the nodes n where every value it
-/// reads exists: u_{n+o} for 0 <= n + o <= N, tau_{n+o} for 0 <= n + o <= N - 1.
+/// reads exists: u_{n+o} for 0 <= n + o <= N, tau_{n+o} for 0 <= n + o <= N - 1. Its
+/// local variables, and so its gradient entries and Hessian block, are exactly the values
+/// it declares.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Reads {
-    /// Offsets of the joint coordinates (`0..=0`: u_n; `-1..=1`: u_{n-1}, u_n, u_{n+1}).
-    pub u: RangeInclusive<isize>,
+    /// Offsets of the joint coordinates (None: no u; `Some(0..=0)`: u_n; `Some(-1..=1)`:
+    /// u_{n-1}, u_n, u_{n+1}).
+    pub u: Option<RangeInclusive<isize>>,
     /// Offsets of the torques (None: no torque; `Some(0..=0)`: tau_n).
     pub tau: Option<RangeInclusive<isize>>,
 }
@@ -31,7 +34,7 @@ impl Reads {
     /// u_n only.
     pub fn node() -> Self {
         Reads {
-            u: 0..=0,
+            u: Some(0..=0),
             tau: None,
         }
     }
@@ -39,15 +42,32 @@ impl Reads {
     /// u_n and tau_n.
     pub fn node_and_torque() -> Self {
         Reads {
-            u: 0..=0,
+            u: Some(0..=0),
             tau: Some(0..=0),
         }
+    }
+
+    /// tau_n only.
+    pub fn torque() -> Self {
+        Reads {
+            u: None,
+            tau: Some(0..=0),
+        }
+    }
+
+    /// The u offsets as a range (empty when no u is read).
+    fn u_offsets(&self) -> RangeInclusive<isize> {
+        self.u.clone().unwrap_or(1..=0)
     }
 
     /// The nodes n in 0..=N at which every value read exists (possibly empty).
     pub fn defined_nodes(&self, intervals: usize) -> RangeInclusive<usize> {
         let n = intervals as isize;
-        let (mut lo, mut hi) = (-self.u.start(), n - self.u.end());
+        let (mut lo, mut hi) = (0, n);
+        if let Some(u) = &self.u {
+            lo = lo.max(-u.start());
+            hi = hi.min(n - u.end());
+        }
         if let Some(t) = &self.tau {
             lo = lo.max(-t.start());
             hi = hi.min(n - 1 - t.end());
@@ -62,11 +82,16 @@ impl Reads {
 
     /// Whether the offsets are well formed (each range non-empty).
     pub fn check(&self) -> Result<(), String> {
-        if self.u.is_empty() || self.tau.as_ref().is_some_and(|t| t.is_empty()) {
+        if self.u.as_ref().is_some_and(|u| u.is_empty())
+            || self.tau.as_ref().is_some_and(|t| t.is_empty())
+        {
             return Err(format!(
                 "reads u offsets {:?} and torque offsets {:?}: every range must be non-empty (start <= end)",
                 self.u, self.tau
             ));
+        }
+        if self.u.is_none() && self.tau.is_none() {
+            return Err("reads neither u nor tau (declare the offsets in `reads`)".into());
         }
         Ok(())
     }
@@ -75,7 +100,7 @@ impl Reads {
     /// offset, d entries each, then tau_{n+o} for every torque offset.
     pub fn variables(&self, node: usize, dofs: usize) -> Vec<Var> {
         let mut vars = Vec::new();
-        for o in self.u.clone() {
+        for o in self.u_offsets() {
             let m = (node as isize + o) as usize;
             vars.extend((0..dofs).map(|i| Var::U(m, i)));
         }
@@ -118,7 +143,7 @@ impl<'a, D: Real> NodeValues<'a, D> {
         x: &'a [D],
     ) -> Self {
         let d = system.dofs();
-        let nu = reads.u.clone().count();
+        let nu = reads.u_offsets().count();
         let u: Vec<&[D]> = x[..nu * d].chunks(d.max(1)).collect();
         let tau: Vec<&[D]> = x[nu * d..].chunks(d.max(1)).collect();
         NodeValues {
@@ -140,12 +165,13 @@ impl<'a, D: Real> NodeValues<'a, D> {
     }
 
     fn u_slot(&self, offset: isize) -> usize {
+        let range = self.reads.u_offsets();
         assert!(
-            self.reads.u.contains(&offset),
+            range.contains(&offset),
             "a custom term reads u_(n{offset:+}) but declares the u offsets {:?} (fix its `reads`)",
             self.reads.u
         );
-        (offset - self.reads.u.start()) as usize
+        (offset - range.start()) as usize
     }
 
     /// u_n: the node's joint coordinates \[rad or m\].
