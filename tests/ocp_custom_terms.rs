@@ -12,10 +12,12 @@ use dmocc::ocp::criteria::{Context, CostTerm};
 use dmocc::ocp::custom::{
     CustomConstraint, CustomCost, NodeConstraint, NodeCost, NodeValues, Reads, Real,
 };
+use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::solve::{SolveOptions, TranscriptionKind};
 use dmocc::ocp::variables::{HessianPattern, Var};
 use dmocc::ocp::{Criterion, OptimalControlProblem, Transcription};
+use std::sync::Arc;
 
 /// The planar two-link arm of scenarios/two_link_arm.toml, with gravity (so that the
 /// dynamics rows are nonlinear everywhere).
@@ -366,10 +368,10 @@ fn a_node_term_adds_only_its_nodes_blocks_to_the_hessian_pattern() {
     }
 }
 
-/// The arm's reach of scenarios/two_link_arm.toml (no gravity), N = 30.
+/// The arm's reach of scenarios/two_link_arm.toml, here in a vertical plane (with
+/// gravity), N = 30.
 fn reach(criterion: Option<Criterion>) -> ProblemBuilder {
-    let (mut system, _) = arm();
-    system.gravity = Vector3::zeros();
+    let (system, _) = arm();
     let b = ProblemBuilder::new(system, 0.6, 30)
         .initial_deg(&[20.0, 100.0])
         .joint_bounds_deg(&[(-90.0, 180.0), (0.0, 160.0)])
@@ -380,18 +382,12 @@ fn reach(criterion: Option<Criterion>) -> ProblemBuilder {
     }
 }
 
-#[test]
-fn the_ad_form_of_min_effort_reproduces_the_built_in_optimum() {
-    let built_in = reach(None).build().unwrap();
-    let custom = reach(Some(Criterion { terms: vec![] }))
-        .custom_cost(1.0, CustomCost::sum(Effort))
-        .build()
-        .unwrap();
-    assert_eq!(custom.criterion.name(), "custom:effort");
+/// Solves both problems with the default options; asserts the same optimum and iterates.
+fn same_optimum(label: &str, built_in: &OptimalControlProblem, custom: &OptimalControlProblem) {
     let a = built_in.solve(&SolveOptions::default()).unwrap();
     let b = custom.solve(&SolveOptions::default()).unwrap();
-    assert_eq!(a.status, Status::Succeeded);
-    assert_eq!(b.status, Status::Succeeded);
+    assert_eq!(a.status, Status::Succeeded, "{label}");
+    assert_eq!(b.status, Status::Succeeded, "{label}");
     let rel = (a.objective - b.objective).abs() / a.objective.abs();
     let du = a
         .trajectory
@@ -401,12 +397,28 @@ fn the_ad_form_of_min_effort_reproduces_the_built_in_optimum() {
         .zip(b.trajectory.u.iter().flatten())
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     println!(
-        "min_effort {:.12e} ({} iterations), AD effort {:.12e} ({} iterations): relative difference {rel:.1e}, largest joint difference {du:.1e} rad",
+        "{label}: min_effort {:.12e} ({} iterations), AD effort {:.12e} ({} iterations): relative difference {rel:.1e}, largest joint difference {du:.1e} rad",
         a.objective, a.iterations, b.objective, b.iterations
     );
-    assert!(rel < 1e-9, "objectives differ by {rel:e}");
-    assert_eq!(a.iterations, b.iterations, "not the same iterates");
-    assert!(du < 1e-7, "trajectories differ by {du:e} rad");
+    assert!(rel < 1e-9, "{label}: objectives differ by {rel:e}");
+    assert_eq!(a.iterations, b.iterations, "{label}: not the same iterates");
+    assert!(du < 1e-7, "{label}: trajectories differ by {du:e} rad");
+}
+
+#[test]
+fn the_ad_form_of_min_effort_reproduces_the_built_in_optimum() {
+    let built_in = reach(None).build().unwrap();
+    let custom = reach(Some(Criterion { terms: vec![] }))
+        .custom_cost(1.0, CustomCost::sum(Effort))
+        .build()
+        .unwrap();
+    assert_eq!(custom.criterion.name(), "custom:effort");
+    same_optimum("arm", &built_in, &custom);
+    // The index finger's min_effort (N = 50, joint limits active, about 30 iterations).
+    let built_in = index_finger_problem("min_effort", 50).unwrap();
+    let mut custom = built_in.clone();
+    custom.criterion = Criterion::single(Arc::new(CustomCost::sum(Effort)));
+    same_optimum("index finger", &built_in, &custom);
 }
 
 #[test]
