@@ -143,8 +143,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (sum / it.nodes.len() as f64).sqrt(),
         worst
     );
+    let effort = it.dt * it.tau.iter().flatten().map(|t| t * t).sum::<f64>();
     println!(
-        "quality: {}",
+        "effort {effort:.6e} N^2 m^2 s, tracking {:.6e} m^2 s (weighted 1e4)",
+        (solution.objective - effort) / 1e4
+    );
+    println!(
+        "{}",
         dmocc::report::quality_summary::quality_line(&solution.quality)
     );
     Ok(())
