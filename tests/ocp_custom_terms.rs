@@ -336,7 +336,6 @@ fn a_node_term_adds_only_its_nodes_blocks_to_the_hessian_pattern() {
                 (0..2).flat_map(move |i| [(Var::U(n, i), n), (Var::Tau(n.min(9), i), n.min(9))])
             })
             .find(|(v, _)| layout.index(*v) == Some(k))
-            .map(|(v, n)| (v, n))
             .unwrap()
     };
     // Tracking reads u_n: entries (u_n, u_n) only, 3 per node (d = 2 lower triangle).

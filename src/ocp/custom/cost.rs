@@ -87,7 +87,13 @@ impl NodeSelection {
         dt: f64,
     ) -> Result<std::ops::RangeInclusive<usize>, String> {
         reads.check()?;
-        let defined = reads.defined_nodes(intervals);
+        let none = || {
+            format!(
+                "the values it reads (u offsets {:?}, torque offsets {:?}) exist at no node of a grid of {intervals} intervals",
+                reads.u, reads.tau
+            )
+        };
+        let defined = reads.defined_nodes(intervals).ok_or_else(none)?;
         let nodes = match *self {
             NodeSelection::Every => defined.clone(),
             NodeSelection::AtTime(t) => {

@@ -55,13 +55,13 @@ impl Reads {
         }
     }
 
-    /// The u offsets as a range (empty when no u is read).
-    fn u_offsets(&self) -> RangeInclusive<isize> {
-        self.u.clone().unwrap_or(1..=0)
+    /// The u offsets (none when no u is read).
+    fn u_offsets(&self) -> Vec<isize> {
+        self.u.clone().map(|r| r.collect()).unwrap_or_default()
     }
 
-    /// The nodes n in 0..=N at which every value read exists (possibly empty).
-    pub fn defined_nodes(&self, intervals: usize) -> RangeInclusive<usize> {
+    /// The nodes n in 0..=N at which every value read exists (None: at no node).
+    pub fn defined_nodes(&self, intervals: usize) -> Option<RangeInclusive<usize>> {
         let n = intervals as isize;
         let (mut lo, mut hi) = (0, n);
         if let Some(u) = &self.u {
@@ -72,12 +72,7 @@ impl Reads {
             lo = lo.max(-t.start());
             hi = hi.min(n - 1 - t.end());
         }
-        let lo = lo.max(0);
-        if hi < lo {
-            // An empty range.
-            return 1..=0;
-        }
-        lo as usize..=hi as usize
+        (lo <= hi).then_some(lo as usize..=hi as usize)
     }
 
     /// Whether the offsets are well formed (each range non-empty).
@@ -143,7 +138,7 @@ impl<'a, D: Real> NodeValues<'a, D> {
         x: &'a [D],
     ) -> Self {
         let d = system.dofs();
-        let nu = reads.u_offsets().count();
+        let nu = reads.u_offsets().len();
         let u: Vec<&[D]> = x[..nu * d].chunks(d.max(1)).collect();
         let tau: Vec<&[D]> = x[nu * d..].chunks(d.max(1)).collect();
         NodeValues {
@@ -165,13 +160,16 @@ impl<'a, D: Real> NodeValues<'a, D> {
     }
 
     fn u_slot(&self, offset: isize) -> usize {
-        let range = self.reads.u_offsets();
-        assert!(
-            range.contains(&offset),
-            "a custom term reads u_(n{offset:+}) but declares the u offsets {:?} (fix its `reads`)",
-            self.reads.u
-        );
-        (offset - range.start()) as usize
+        let offsets = self.reads.u_offsets();
+        offsets
+            .iter()
+            .position(|&o| o == offset)
+            .unwrap_or_else(|| {
+                panic!(
+                    "a custom term reads u_(n{offset:+}) but declares the u offsets {:?} (fix its `reads`)",
+                    self.reads.u
+                )
+            })
     }
 
     /// u_n: the node's joint coordinates \[rad or m\].
