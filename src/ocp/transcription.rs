@@ -15,6 +15,8 @@
 //!    coordinate i, n = 0..N-1 (linear inequalities; when the problem sets `max_step`);
 //! 7. the per-step bounds on the rotation of every rotating body b,
 //!    tr(R_b(q_n)^T R_b(q_{n+1})) >= 1 + 2 cos Delta (module [`super::rotation_steps`]).
+//! 8. the user-defined constraints lower <= g(values at node n) <= upper
+//!    ([`super::custom`], derivatives by automatic differentiation; unscaled rows).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -122,6 +124,7 @@ pub struct Transcription {
     rotation_rows: Vec<RotationStepRow>,
     /// The joint coordinates each body's orientation depends on.
     body_dofs: Vec<Vec<usize>>,
+    custom_rows: Vec<super::custom::CustomRows>,
     rotational: Vec<bool>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
@@ -261,11 +264,14 @@ impl Transcription {
         let body_dofs = (0..problem.system.bodies().len())
             .map(|b| rotation_steps::ancestor_dofs(&problem.system, b))
             .collect();
+        let (custom_rows, row) = super::custom::layout_rows(&problem, &layout, start, row)
+            .map_err(ProblemError::Invalid)?;
         let mut t = Transcription {
             path_rows,
             step_rows,
             rotation_rows,
             body_dofs,
+            custom_rows,
             rotational: super::quality::rotational_dofs(&problem.system),
             scaling: ScalingFactors {
                 objective: 1.0,
@@ -607,6 +613,7 @@ impl Transcription {
                 rr.body,
             );
         }
+        super::custom::residuals(&self.problem, &self.custom_rows, it, &mut g);
         g
     }
 
@@ -665,11 +672,18 @@ impl Transcription {
         if let Some(first) = self.rotation_rows.first() {
             out.push((first.row, self.rotation_rows.len(), "rotation_step"));
         }
+        if let (Some(first), Some(last)) = (self.custom_rows.first(), self.custom_rows.last()) {
+            let count = last.first_row + last.count - first.first_row;
+            out.push((first.first_row, count, "custom"));
+        }
         out
     }
 
     fn row_scale(&self, row: usize) -> f64 {
         if !self.use_scaling {
+            return 1.0;
+        }
+        if self.custom_rows.first().is_some_and(|c| row >= c.first_row) {
             return 1.0;
         }
         if self.step_rows.first().is_some_and(|p| row >= p.row)
@@ -772,6 +786,7 @@ impl Transcription {
             emit(sr.row, Var::U(sr.node + 1, sr.dof), 1.0);
         }
         self.emit_rotation_jacobian(it, emit);
+        super::custom::emit_jacobian(&self.problem, &self.custom_rows, it, emit);
     }
 
     /// dc/du_n = DF(u_n)^T S_b q_{n+1} and dc/du_{n+1} = DF(u_{n+1})^T S_b q_n of every
@@ -884,6 +899,7 @@ impl Transcription {
             add_u_block(sink, pr.node, pr.node, &block, 1.0);
         }
         self.add_rotation_hessian(it, lambda, sink);
+        super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, sink);
     }
 
     fn cached(&mut self, x: &[f64]) -> &Iterate {
@@ -1030,6 +1046,7 @@ impl Problem for Transcription {
             g_l[first_row + rows.nrows()] = super::problem::ORIENTATION_TRACE_LOWER;
             g_u[first_row + rows.nrows()] = f64::INFINITY;
         }
+        super::custom::bounds(&self.problem, &self.custom_rows, g_l, g_u);
     }
 
     fn initial_point(&self, x: &mut [f64]) {

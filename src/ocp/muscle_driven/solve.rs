@@ -90,7 +90,7 @@ pub fn residual_summary(nlp: &MuscleDrivenNlp, x: &[f64]) -> Vec<(String, f64)> 
     let mut out: Vec<(String, f64)> = Vec::new();
     for (first, count, kind) in inner.row_groups() {
         // Inequality rows (workspace, per-step bounds) are not residuals.
-        if matches!(kind, "path" | "step" | "rotation_step") {
+        if matches!(kind, "path" | "step" | "rotation_step" | "custom") {
             continue;
         }
         let worst = g[first..first + count]
