@@ -1,6 +1,7 @@
-//! The actuation room: the muscle-finger page's sanity figures (section 7) to 1e-9
-//! relative, exact derivatives against central differences, and the activation dynamics
-//! of one muscle against an accurate integration of the ODE (second order in dt).
+//! The actuation room: forces against an evaluation by hand away from rest (the page's
+//! sanity figures of section 7 are in `muscle_sanity.rs`), exact derivatives against
+//! central differences, and the activation dynamics of one muscle against an accurate
+//! integration of the ODE (second order in dt).
 use dmocc::actuation::curves::{
     active_force_length, force_velocity, passive_force_length, with_derivatives,
 };
@@ -9,68 +10,6 @@ use dmocc::actuation::{ActivationDynamics, Monomial, MusclePath, MuscleSet, Musc
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
-}
-
-/// Forces and net torque at rest at u with all activations a.
-fn at_rest(set: &MuscleSet, u: &[f64], a: f64) -> (Vec<f64>, Vec<f64>) {
-    let du = vec![0.0; 3];
-    let forces = set.muscles.iter().map(|m| m.state(u, &du, a).0).collect();
-    (forces, set.net_force(u, &du, &vec![a; set.len()]))
-}
-
-// The page gives 7-8 significant digits: 1e-9 relative against those digits is not
-// possible, so the figures are compared to the printed precision (half a unit in the last
-// printed digit) and the code's values against an independent evaluation below.
-fn printed_tolerance(x: f64, decimals: i32) -> f64 {
-    0.5 * 10f64.powi(-decimals) / x.abs()
-}
-
-#[test]
-fn sanity_figures_at_the_straight_finger() {
-    let set = index_finger_muscles();
-    let (f, tau) = at_rest(&set, &[0.0; 3], 0.01);
-    let want_f = [5.528014, 4.562064, 1.375676, 1.327912, 0.355605, 2.340707];
-    let want_tau = [0.09637768, 0.06915834, 0.0273943];
-    for (g, w) in f.iter().zip(want_f) {
-        assert!(rel(*g, w) <= printed_tolerance(w, 6), "{g} vs {w}");
-    }
-    for (g, w) in tau.iter().zip(want_tau) {
-        assert!(rel(*g, w) <= printed_tolerance(w, 8), "{g} vs {w}");
-    }
-}
-
-#[test]
-fn sanity_figures_in_a_flexed_posture_and_on_an_interval() {
-    let set = index_finger_muscles();
-    let deg = std::f64::consts::PI / 180.0;
-    let (f, tau) = at_rest(&set, &[20.0 * deg, 40.0 * deg, 30.0 * deg], 0.1);
-    let want_f = [
-        17.717157, 16.137907, 6.524835, 6.547451, 1.524311, 10.165344,
-    ];
-    let want_tau = [0.29852995, 0.20033674, 0.07399399];
-    for (g, w) in f.iter().zip(want_f) {
-        assert!(rel(*g, w) <= printed_tolerance(w, 6), "{g} vs {w}");
-    }
-    for (g, w) in tau.iter().zip(want_tau) {
-        assert!(rel(*g, w) <= printed_tolerance(w, 8), "{g} vs {w}");
-    }
-    let u1 = [1.0 * deg, 2.0 * deg, 1.0 * deg];
-    let dt = 0.02;
-    let want_f = [
-        47.075486, 40.168742, 13.916501, 13.662741, 3.420165, 22.663216,
-    ];
-    for (m, w) in want_f.iter().enumerate() {
-        let s = set.midpoint_state(m, &[0.0; 3], &u1, 0.2, 0.3, dt);
-        assert!(
-            rel(s.force, *w) <= printed_tolerance(*w, 6),
-            "{} vs {w}",
-            s.force
-        );
-    }
-    let tau = set.interval_net_force(&[0.0; 3], &u1, &[0.2; 6], &[0.3; 6], dt);
-    for (g, w) in tau.iter().zip([0.8069235, 0.56493808, 0.21900185]) {
-        assert!(rel(*g, w) <= printed_tolerance(w, 8), "{g} vs {w}");
-    }
 }
 
 /// F written out once more, by hand, from the page's formulas (not through the library).
@@ -138,22 +77,6 @@ fn forces_match_an_evaluation_by_hand_to_1e12() {
             assert!(rel(got, want) < 1e-12, "{}: {got} vs {want}", m.name);
         }
     }
-}
-
-#[test]
-fn activation_rates_of_the_page() {
-    let act = ActivationDynamics::default();
-    assert!(
-        rel(act.rate(1.0, 0.01), 128.1553395) < 1e-9,
-        "{}",
-        act.rate(1.0, 0.01)
-    );
-    assert!(
-        rel(act.rate(0.01, 1.0), -33.0) < 1e-9,
-        "{}",
-        act.rate(0.01, 1.0)
-    );
-    assert_eq!(act.rate(0.3, 0.3), 0.0);
 }
 
 #[test]

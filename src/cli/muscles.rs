@@ -5,7 +5,7 @@ use super::{exit, status_code};
 use dmocc::ocp::checks::residuals_in;
 use dmocc::ocp::criteria::criterion_by_name;
 use dmocc::ocp::muscle_driven::{
-    solve_muscle_driven, MuscleDrivenProblem, MuscleQuantity, MuscleSolution, MuscleTerm,
+    solve_muscle_driven_with, MuscleDrivenProblem, MuscleQuantity, MuscleSolution, MuscleTerm,
 };
 use dmocc::ocp::Criterion;
 use dmocc::report::SolutionFile;
@@ -70,9 +70,20 @@ pub fn solve_and_write(
     quiet: bool,
 ) -> Result<(MuscleSolution, SolutionFile), String> {
     let mut progress = Progress::new(label, quiet);
-    let result = solve_muscle_driven(p, None, &s.options.settings, &mut |r| progress.update(0, r));
+    let result = solve_muscle_driven_with(
+        p,
+        None,
+        &s.options.settings,
+        s.options.transcription,
+        &mut |r| progress.update(0, r),
+    );
     progress.finish();
-    let sol = result.map_err(|e| format!("{}: {e}", s.file))?;
+    let sol = result.map_err(|e| match e {
+        dmocc::ocp::solve::SolveError::Problem(p) => {
+            super::output::problem_error(s, &p.to_string())
+        }
+        e => format!("{}: {e}", s.file),
+    })?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
         .map_err(|e| e.to_string())?;

@@ -853,3 +853,133 @@ impl Problem for RedundantTranscription {
         })
     }
 }
+
+/// A revolute joint angle theta_j(q_n) read back from the directors, as a function of the
+/// NLP variables: its value, its gradient and (on request) its Hessian's lower triangle
+/// (a >= b, each pair once), by dual and hyper-dual numbers through
+/// theta = atan2(n_2^p . b_1^c, n_1^p . b_1^c).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AngleMap {
+    /// theta_j(q_n) \[rad\].
+    pub value: f64,
+    /// (variable, d theta / d x_variable).
+    pub gradient: Vec<(usize, f64)>,
+    /// (a, b, d^2 theta / dx_a dx_b) with a >= b.
+    pub hessian: Vec<(usize, usize, f64)>,
+}
+
+impl RedundantTranscription {
+    /// The problem.
+    pub fn problem(&self) -> &OptimalControlProblem {
+        &self.problem
+    }
+
+    /// The NLP index of tau_{n,i}.
+    pub fn torque_variable(&self, n: usize, i: usize) -> usize {
+        self.tau_index(n, i)
+    }
+
+    /// The first torque variable (all variables before it are director coordinates).
+    pub fn first_torque_variable(&self) -> usize {
+        self.problem.intervals * self.nq
+    }
+
+    /// The reference torque of the scaling (that of the reduced transcription of the same
+    /// problem from the same start) \[N m\].
+    pub fn reference_torque(&self) -> f64 {
+        1.0 / (self.problem.dt() * self.scale_dynamics)
+    }
+
+    /// The unscaled constraint values g(x), all rows.
+    pub fn constraint_rows(&self, x: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.constraint_count];
+        self.constraint_values(x, &mut g);
+        g
+    }
+
+    /// The equality row groups (first row, count, kind): `holonomic` (g(q_n) = 0), `del`,
+    /// `initial_momentum`, `final_momentum`, `target` (the angle rows are bounds and are not
+    /// listed).
+    pub fn row_groups(&self) -> Vec<(usize, usize, &'static str)> {
+        let n = self.problem.intervals;
+        let mut out = vec![(0, self.m * n, "holonomic")];
+        for rows in &self.dynamics_rows {
+            let kind = if rows.term == ReducedTerm::discrete_euler_lagrange(self.problem.dt()) {
+                "del"
+            } else if rows.node == 0 {
+                "initial_momentum"
+            } else {
+                "final_momentum"
+            };
+            out.push((rows.first_row, self.d, kind));
+        }
+        if let Some((_, first)) = &self.orientation {
+            out.push((*first, 3, "target"));
+        }
+        if let Some((_, _, comps, first)) = &self.target {
+            out.push((*first, comps.len(), "target"));
+        }
+        out
+    }
+
+    /// The revolute joint angles theta_j(q_n) at node n as functions of the variables (one
+    /// per joint; at n = 0, q_0 is fixed and the gradients are empty). Every entry of the
+    /// coordinates of the joint's parent and child bodies is listed, zero or not, so that
+    /// the sparsity does not depend on x. Joints that are not revolute give an empty map
+    /// (value 0).
+    pub fn joint_angle_maps(&self, x: &[f64], node: usize, second: bool) -> Vec<AngleMap> {
+        let system = &self.problem.system;
+        let q: Vec<f64> = if node == 0 {
+            self.q0.clone()
+        } else {
+            x[self.q_index(node, 0)..self.q_index(node, 0) + self.nq].to_vec()
+        };
+        (0..system.joints().len())
+            .map(|j| {
+                let joint = &system.joints()[j];
+                if !matches!(joint.kind, JointKind::Revolute { .. }) {
+                    return AngleMap::default();
+                }
+                let value = revolute_angle(system, &q, j);
+                if node == 0 {
+                    return AngleMap {
+                        value,
+                        ..AngleMap::default()
+                    };
+                }
+                let mut coords: Vec<usize> = (12 * joint.child..12 * joint.child + 12).collect();
+                if let Some(p) = joint.parent {
+                    coords.extend(12 * p..12 * p + 12);
+                }
+                coords.sort_unstable();
+                let mut qd: Vec<Dual64> = q.iter().map(|&v| Dual64::from(v)).collect();
+                let mut gradient = Vec::with_capacity(coords.len());
+                for &a in &coords {
+                    qd[a].eps = 1.0;
+                    gradient.push((self.q_index(node, a), revolute_angle(system, &qd, j).eps));
+                    qd[a].eps = 0.0;
+                }
+                let mut hessian = Vec::new();
+                if second {
+                    let mut qh: Vec<HyperDual64> =
+                        q.iter().map(|&v| HyperDual64::from(v)).collect();
+                    for (ia, &a) in coords.iter().enumerate() {
+                        for &b in &coords[..=ia] {
+                            qh[a].eps1 = 1.0;
+                            qh[b].eps2 = 1.0;
+                            let v = revolute_angle(system, &qh, j).eps1eps2;
+                            qh[a].eps1 = 0.0;
+                            qh[b].eps2 = 0.0;
+                            hessian.push((self.q_index(node, a), self.q_index(node, b), v));
+                        }
+                    }
+                }
+                AngleMap {
+                    value,
+                    gradient,
+                    hessian,
+                }
+            })
+            .collect()
+    }
+}

@@ -4,23 +4,32 @@
 //! This solves the spec's problem (tau eliminated) with tau_n kept as variables: the NLP
 //! is larger by N d variables and N d rows (906 x 611 instead of 756 x 461 for the finger
 //! at N = 50) and its solutions are the same.
+//!
+//! The torque transcription is the reduced one (joint angles u_n) or the redundant one
+//! (director coordinates q_n, u_n = theta(q_n) read back from the directors): see
+//! [`Skeleton`]. The muscle rows are the same functions of u_n either way; their
+//! derivatives in the variables follow by the chain rule,
+//! d tau/dx = dtau/du du/dx and
+//! d^2 (mu . tau)/dx^2 = du/dx^T [d^2 (mu . tau)/du^2] du/dx + sum_i d(mu . tau)/du_i d^2 u_i/dx^2.
 use super::layout::MuscleLayout;
 use super::problem::MuscleDrivenProblem;
+use super::skeleton::Skeleton;
 use super::state::MuscleState;
 use crate::ipopt::{Problem, Scaling};
 use crate::ocp::criteria::MinEffort;
 use crate::ocp::iterate::Iterate;
 use crate::ocp::problem::ProblemError;
-use crate::ocp::transcription::Transcription;
-use crate::ocp::variables::Var;
+use crate::ocp::redundant::AngleMap;
+use crate::ocp::solve::TranscriptionKind;
 use crate::ocp::Criterion;
-use std::collections::HashMap;
+use nalgebra::DMatrix;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 /// The muscle-driven DMOCC NLP.
 pub struct MuscleDrivenNlp {
     problem: MuscleDrivenProblem,
-    inner: Transcription,
+    inner: Skeleton,
     layout: MuscleLayout,
     inner_jacobian: usize,
     jacobian_structure: Vec<(usize, usize)>,
@@ -34,12 +43,22 @@ pub struct MuscleDrivenNlp {
 }
 
 impl MuscleDrivenNlp {
-    /// Transcribes `problem` from the trajectory `start` (u_n, tau_n) and the muscle state
-    /// `muscles` (a_n, e_n, rho_n).
+    /// Transcribes `problem` on the reduced transcription from the trajectory `start`
+    /// (u_n, tau_n) and the muscle state `muscles` (a_n, e_n, rho_n).
     pub fn new(
         problem: MuscleDrivenProblem,
         start: &Iterate,
         muscles: &MuscleState,
+    ) -> Result<Self, ProblemError> {
+        Self::with_transcription(problem, start, muscles, TranscriptionKind::Reduced)
+    }
+
+    /// Transcribes `problem` on the given torque transcription (reduced or redundant).
+    pub fn with_transcription(
+        problem: MuscleDrivenProblem,
+        start: &Iterate,
+        muscles: &MuscleState,
+        kind: TranscriptionKind,
     ) -> Result<Self, ProblemError> {
         problem.validate()?;
         let mut base = problem.base.clone();
@@ -49,7 +68,7 @@ impl MuscleDrivenNlp {
                 terms: vec![(0.0, Arc::new(MinEffort))],
             };
         }
-        let inner = Transcription::new(base, start)?;
+        let inner = Skeleton::new(kind, base, start)?;
         let n = problem.base.intervals;
         if muscles.a.len() != n + 1 || muscles.e.len() != n {
             return Err(ProblemError::Invalid(format!(
@@ -63,11 +82,11 @@ impl MuscleDrivenNlp {
             dofs: problem.base.dofs(),
             intervals: n,
             muscles: problem.muscles.len(),
-            base_variables: inner.layout().len(),
-            base_rows: inner.num_constraints(),
+            base_variables: inner.nlp().num_variables(),
+            base_rows: inner.nlp().num_constraints(),
             reserves: problem.reserves.is_some(),
         };
-        let reference_torque = inner.scaling_factors().reference_torque;
+        let reference_torque = inner.reference_torque();
         let mut t = MuscleDrivenNlp {
             problem,
             inner,
@@ -83,14 +102,14 @@ impl MuscleDrivenNlp {
             use_scaling: true,
         };
         let mut x0 = vec![0.0; t.layout.variables()];
-        start.to_x(t.inner.layout(), &mut x0[..t.layout.base_variables]);
+        x0[..t.layout.base_variables].copy_from_slice(&t.inner.to_x(start));
         muscles.to_x(&t.layout, &mut x0);
         t.start = x0.clone();
-        let mut jac = t.inner.jacobian_structure();
+        let mut jac = t.inner.nlp().jacobian_structure();
         t.inner_jacobian = jac.len();
         t.emit_jacobian(&x0, &mut |r, c, _| jac.push((r, c)));
         t.jacobian_structure = jac;
-        let hess = t.inner.hessian_structure();
+        let hess = t.inner.nlp().hessian_structure();
         t.inner_hessian = hess.len();
         let mut index: HashMap<(usize, usize), usize> =
             hess.iter().enumerate().map(|(k, &e)| (e, k)).collect();
@@ -122,8 +141,18 @@ impl MuscleDrivenNlp {
     }
 
     /// The torque transcription inside.
-    pub fn torque_transcription(&self) -> &Transcription {
+    pub fn skeleton(&self) -> &Skeleton {
         &self.inner
+    }
+
+    /// Which torque transcription this is.
+    pub fn transcription(&self) -> TranscriptionKind {
+        self.inner.kind()
+    }
+
+    /// The skeleton's criterion (torque and kinematic terms) at x.
+    pub fn skeleton_objective(&self, x: &[f64]) -> f64 {
+        self.inner.criterion_value(&x[..self.layout.base_variables])
     }
 
     /// Where the muscle variables and rows are.
@@ -136,7 +165,8 @@ impl MuscleDrivenNlp {
         &self.start
     }
 
-    /// The trajectory (u_n, tau_n) at x.
+    /// The trajectory (u_n, tau_n) at x (joint angles read back from the directors on the
+    /// redundant transcription).
     pub fn iterate(&self, x: &[f64]) -> Iterate {
         self.inner.iterate(&x[..self.layout.base_variables])
     }
@@ -146,30 +176,25 @@ impl MuscleDrivenNlp {
         MuscleState::from_x(&self.layout, x)
     }
 
-    /// u_0..u_N at x (u_0 from the problem when fixed).
-    fn joint_angles(&self, x: &[f64]) -> Vec<Vec<f64>> {
-        let (d, n) = (self.layout.dofs, self.layout.intervals);
-        (0..=n)
-            .map(|k| {
-                (0..d)
-                    .map(|i| match self.inner.layout().index(Var::U(k, i)) {
-                        Some(j) => x[j],
-                        None => self.problem.base.initial.u[i],
-                    })
-                    .collect()
-            })
+    /// u_0..u_N at x as functions of the variables (u_0 from the problem when fixed), with
+    /// their Hessians when `second`.
+    fn coordinate_maps(&self, x: &[f64], second: bool) -> Vec<Vec<AngleMap>> {
+        let b = &x[..self.layout.base_variables];
+        (0..=self.layout.intervals)
+            .map(|k| self.inner.coordinates(b, k, second))
             .collect()
     }
 
-    fn u_index(&self, n: usize, i: usize) -> Option<usize> {
-        self.inner.layout().index(Var::U(n, i))
+    /// u_0..u_N at x.
+    fn joint_angles(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        self.coordinate_maps(x, false)
+            .into_iter()
+            .map(|node| node.into_iter().map(|m| m.value).collect())
+            .collect()
     }
 
     fn tau_index(&self, n: usize, i: usize) -> usize {
-        self.inner
-            .layout()
-            .index(Var::Tau(n, i))
-            .expect("torques are variables")
+        self.inner.tau_index(n, i)
     }
 
     /// The residuals of the appended rows (torque, activation, initial), unscaled, in row
@@ -198,48 +223,106 @@ impl MuscleDrivenNlp {
         g
     }
 
+    /// d(sum_m Q_m)/dz on interval n in the interval's variables z = (u_n, u_{n+1},
+    /// a_n, a_{n+1}) (d x (2d + 2M), dense over u, a_m in the columns of muscle m).
+    fn interval_jacobian(&self, n: usize, u: &[Vec<f64>], s: &MuscleState) -> DMatrix<f64> {
+        let (d, mm) = (self.layout.dofs, self.layout.muscles);
+        let dt = self.problem.base.dt();
+        let set = &self.problem.muscles;
+        let mut out = DMatrix::zeros(d, 2 * d + 2 * mm);
+        for m in 0..mm {
+            let vars = set.variables(m);
+            let k = vars.crossed.len();
+            let (_, jac) = set.interval_jacobian(m, &u[n], &u[n + 1], s.a[n][m], s.a[n + 1][m], dt);
+            for j in 0..d {
+                for (c, &i) in vars.crossed.iter().enumerate() {
+                    out[(j, i)] += jac[(j, c)];
+                    out[(j, d + i)] += jac[(j, k + c)];
+                }
+                out[(j, 2 * d + m)] += jac[(j, 2 * k)];
+                out[(j, 2 * d + mm + m)] += jac[(j, 2 * k + 1)];
+            }
+        }
+        out
+    }
+
+    /// The Hessian of mu . sum_m Q_m on interval n in z = (u_n, u_{n+1}, a_n, a_{n+1})
+    /// ((2d + 2M) square, symmetric).
+    fn interval_hessian(
+        &self,
+        n: usize,
+        u: &[Vec<f64>],
+        s: &MuscleState,
+        mu: &[f64],
+    ) -> DMatrix<f64> {
+        let (d, mm) = (self.layout.dofs, self.layout.muscles);
+        let dt = self.problem.base.dt();
+        let set = &self.problem.muscles;
+        let mut out = DMatrix::zeros(2 * d + 2 * mm, 2 * d + 2 * mm);
+        for m in 0..mm {
+            let vars = set.variables(m);
+            let k = vars.crossed.len();
+            let h = set.interval_hessian(m, &u[n], &u[n + 1], s.a[n][m], s.a[n + 1][m], dt, mu);
+            let place = |c: usize| -> usize {
+                if c < k {
+                    vars.crossed[c]
+                } else if c < 2 * k {
+                    d + vars.crossed[c - k]
+                } else if c == 2 * k {
+                    2 * d + m
+                } else {
+                    2 * d + mm + m
+                }
+            };
+            for a in 0..2 * k + 2 {
+                for b in 0..2 * k + 2 {
+                    out[(place(a), place(b))] += h[(a, b)];
+                }
+            }
+        }
+        out
+    }
+
     /// Emits (row, column, value) of the appended rows' Jacobian entries in a fixed order.
-    // Muscles index several per-muscle arrays at once.
-    #[allow(clippy::needless_range_loop)]
     fn emit_jacobian(&self, x: &[f64], emit: &mut dyn FnMut(usize, usize, f64)) {
         let l = &self.layout;
         let d = l.dofs;
         let dt = self.problem.base.dt();
-        let u = self.joint_angles(x);
+        let maps = self.coordinate_maps(x, false);
+        let u: Vec<Vec<f64>> = maps
+            .iter()
+            .map(|node| node.iter().map(|m| m.value).collect())
+            .collect();
         let s = self.muscle_state(x);
         let set = &self.problem.muscles;
         for n in 0..l.intervals {
-            // d(tau - sum Q - rho)/d(u_n, u_{n+1}): dense d x 2d, summed over muscles.
-            let mut du = vec![vec![0.0; 2 * d]; d];
-            let mut da = vec![vec![(0.0, 0.0); l.muscles]; d];
-            for m in 0..l.muscles {
-                let vars = set.variables(m);
-                let k = vars.crossed.len();
-                let (_, jac) =
-                    set.interval_jacobian(m, &u[n], &u[n + 1], s.a[n][m], s.a[n + 1][m], dt);
-                for j in 0..d {
-                    for (c, &i) in vars.crossed.iter().enumerate() {
-                        du[j][i] -= jac[(j, c)];
-                        du[j][d + i] -= jac[(j, k + c)];
-                    }
-                    da[j][m] = (-jac[(j, 2 * k)], -jac[(j, 2 * k + 1)]);
-                }
-            }
+            // d(tau - sum Q - rho)/dx = 1 at tau, -dQ/du du/dx at the coordinates' variables.
+            let jac = self.interval_jacobian(n, &u, &s);
             for j in 0..d {
                 let row = l.torque_row(n, j);
                 emit(row, self.tau_index(n, j), 1.0);
-                for i in 0..d {
-                    if let Some(c) = self.u_index(n, i) {
-                        emit(row, c, du[j][i]);
+                let mut by_variable: BTreeMap<usize, f64> = BTreeMap::new();
+                for c in 0..2 * d {
+                    let map = if c < d {
+                        &maps[n][c]
+                    } else {
+                        &maps[n + 1][c - d]
+                    };
+                    for &(v, g) in &map.gradient {
+                        *by_variable.entry(v).or_insert(0.0) -= jac[(j, c)] * g;
                     }
-                    if let Some(c) = self.u_index(n + 1, i) {
-                        emit(row, c, du[j][d + i]);
-                    }
+                }
+                for (v, value) in by_variable {
+                    emit(row, v, value);
                 }
                 for m in 0..l.muscles {
                     if set.muscles[m].path.crosses(j) {
-                        emit(row, l.activation(n, m), da[j][m].0);
-                        emit(row, l.activation(n + 1, m), da[j][m].1);
+                        emit(row, l.activation(n, m), -jac[(j, 2 * d + m)]);
+                        emit(
+                            row,
+                            l.activation(n + 1, m),
+                            -jac[(j, 2 * d + l.muscles + m)],
+                        );
                     }
                 }
                 if l.reserves {
@@ -263,8 +346,9 @@ impl MuscleDrivenNlp {
     }
 
     /// Emits (i, j, value) of sigma Hess J + sum lambda Hess g over the appended parts
-    /// (muscle criteria, reserve penalty, torque and activation rows); each unordered pair
-    /// of variables at most once per call site, i and j in any order.
+    /// (muscle criteria, reserve penalty, torque and activation rows); entries may repeat
+    /// (they are summed), i and j in any order. Every entry the structure may need is
+    /// emitted whatever its value.
     fn emit_hessian(
         &self,
         x: &[f64],
@@ -275,7 +359,6 @@ impl MuscleDrivenNlp {
         let l = &self.layout;
         let d = l.dofs;
         let dt = self.problem.base.dt();
-        let u = self.joint_angles(x);
         let s = self.muscle_state(x);
         let set = &self.problem.muscles;
         for t in &self.problem.muscle_terms {
@@ -289,32 +372,15 @@ impl MuscleDrivenNlp {
                 }
             }
         }
+        let curved = self.inner.curved();
+        let maps = self.coordinate_maps(x, curved);
+        let u: Vec<Vec<f64>> = maps
+            .iter()
+            .map(|node| node.iter().map(|m| m.value).collect())
+            .collect();
         for n in 0..l.intervals {
             let mu: Vec<f64> = (0..d).map(|j| -lambda[l.torque_row(n, j)]).collect();
-            for m in 0..l.muscles {
-                let vars = set.variables(m);
-                let k = vars.crossed.len();
-                let h =
-                    set.interval_hessian(m, &u[n], &u[n + 1], s.a[n][m], s.a[n + 1][m], dt, &mu);
-                let index = |c: usize| -> Option<usize> {
-                    if c < k {
-                        self.u_index(n, vars.crossed[c])
-                    } else if c < 2 * k {
-                        self.u_index(n + 1, vars.crossed[c - k])
-                    } else if c == 2 * k {
-                        Some(l.activation(n, m))
-                    } else {
-                        Some(l.activation(n + 1, m))
-                    }
-                };
-                for a in 0..2 * k + 2 {
-                    for b in 0..=a {
-                        if let (Some(i), Some(j)) = (index(a), index(b)) {
-                            emit(i, j, h[(a, b)]);
-                        }
-                    }
-                }
-            }
+            self.emit_torque_row_hessian(n, &maps, &u, &s, &mu, curved, emit);
             for m in 0..l.muscles {
                 let lam = lambda[l.activation_row(n, m)];
                 let (_, _, h) =
@@ -329,6 +395,74 @@ impl MuscleDrivenNlp {
                     for b in 0..=a {
                         emit(idx[a], idx[b], lam * h[a][b]);
                     }
+                }
+            }
+        }
+    }
+
+    /// The Hessian of mu . sum_m Q_m on interval n in the variables, by the chain rule
+    /// through the coordinate maps u(x):
+    /// du/dx^T H_uu du/dx + du/dx^T H_ua (both orders) + H_aa + sum_c g_c d^2 u_c/dx^2, with
+    /// H the Hessian in z = (u_n, u_{n+1}, a_n, a_{n+1}) and g_c = d(mu . Q)/du_c.
+    // The interval, its coordinates and state, the multipliers, and the sink.
+    #[allow(clippy::too_many_arguments)]
+    fn emit_torque_row_hessian(
+        &self,
+        n: usize,
+        maps: &[Vec<AngleMap>],
+        u: &[Vec<f64>],
+        s: &MuscleState,
+        mu: &[f64],
+        curved: bool,
+        emit: &mut dyn FnMut(usize, usize, f64),
+    ) {
+        let l = &self.layout;
+        let (d, mm) = (l.dofs, l.muscles);
+        let h = self.interval_hessian(n, u, s, mu);
+        let map = |c: usize| -> &AngleMap {
+            if c < d {
+                &maps[n][c]
+            } else {
+                &maps[n + 1][c - d]
+            }
+        };
+        let activation = |a: usize| -> usize {
+            if a < mm {
+                l.activation(n, a)
+            } else {
+                l.activation(n + 1, a - mm)
+            }
+        };
+        for c in 0..2 * d {
+            for c2 in 0..2 * d {
+                let hc = h[(c, c2)];
+                for &(v, gv) in &map(c).gradient {
+                    for &(w, gw) in &map(c2).gradient {
+                        if v >= w {
+                            emit(v, w, hc * gv * gw);
+                        }
+                    }
+                }
+            }
+            for a in 0..2 * mm {
+                let hca = h[(c, 2 * d + a)];
+                for &(v, gv) in &map(c).gradient {
+                    emit(v, activation(a), hca * gv);
+                }
+            }
+        }
+        for m in 0..mm {
+            let (i0, i1) = (2 * d + m, 2 * d + mm + m);
+            emit(activation(m), activation(m), h[(i0, i0)]);
+            emit(activation(mm + m), activation(m), h[(i1, i0)]);
+            emit(activation(mm + m), activation(mm + m), h[(i1, i1)]);
+        }
+        if curved {
+            let jac = self.interval_jacobian(n, u, s);
+            for c in 0..2 * d {
+                let g: f64 = (0..d).map(|j| mu[j] * jac[(j, c)]).sum();
+                for &(v, w, hv) in &map(c).hessian {
+                    emit(v, w, g * hv);
                 }
             }
         }
@@ -371,7 +505,7 @@ impl MuscleDrivenNlp {
         let f0 = self.objective(x0, true).unwrap_or(f64::NAN).abs();
         let mut grad = vec![0.0; self.layout.variables()];
         self.objective_gradient(x0, true, &mut grad);
-        let tau_from = self.inner.layout().u_count();
+        let tau_from = self.inner.first_torque_variable();
         let l = &self.layout;
         let sensitivity = grad
             .iter()
@@ -403,6 +537,7 @@ impl Problem for MuscleDrivenNlp {
     fn variable_bounds(&self, x_l: &mut [f64], x_u: &mut [f64]) {
         let l = &self.layout;
         self.inner
+            .nlp()
             .variable_bounds(&mut x_l[..l.base_variables], &mut x_u[..l.base_variables]);
         let (alo, ahi) = self.problem.activation_bounds;
         let (elo, ehi) = self.problem.excitation_bounds;
@@ -428,7 +563,9 @@ impl Problem for MuscleDrivenNlp {
 
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
         let b = self.layout.base_rows;
-        self.inner.constraint_bounds(&mut g_l[..b], &mut g_u[..b]);
+        self.inner
+            .nlp()
+            .constraint_bounds(&mut g_l[..b], &mut g_u[..b]);
         g_l[b..].fill(0.0);
         g_u[b..].fill(0.0);
     }
@@ -439,7 +576,7 @@ impl Problem for MuscleDrivenNlp {
 
     fn objective(&mut self, x: &[f64], new_x: bool) -> Option<f64> {
         let b = self.layout.base_variables;
-        let base = self.inner.objective(&x[..b], new_x)?;
+        let base = self.inner.nlp_mut().objective(&x[..b], new_x)?;
         Some(base + self.muscle_objective(x))
     }
 
@@ -447,6 +584,7 @@ impl Problem for MuscleDrivenNlp {
         let b = self.layout.base_variables;
         if !self
             .inner
+            .nlp_mut()
             .objective_gradient(&x[..b], new_x, &mut grad[..b])
         {
             return false;
@@ -458,7 +596,11 @@ impl Problem for MuscleDrivenNlp {
 
     fn constraints(&mut self, x: &[f64], new_x: bool, g: &mut [f64]) -> bool {
         let (b, r) = (self.layout.base_variables, self.layout.base_rows);
-        if !self.inner.constraints(&x[..b], new_x, &mut g[..r]) {
+        if !self
+            .inner
+            .nlp_mut()
+            .constraints(&x[..b], new_x, &mut g[..r])
+        {
             return false;
         }
         g[r..].copy_from_slice(&self.muscle_residuals(x));
@@ -474,6 +616,7 @@ impl Problem for MuscleDrivenNlp {
         let k0 = self.inner_jacobian;
         if !self
             .inner
+            .nlp_mut()
             .jacobian_values(&x[..b], new_x, &mut values[..k0])
         {
             return false;
@@ -503,10 +646,13 @@ impl Problem for MuscleDrivenNlp {
             self.layout.base_rows,
             self.inner_hessian,
         );
-        if !self
-            .inner
-            .hessian_values(&x[..b], new_x, obj_factor, &lambda[..r], &mut values[..h])
-        {
+        if !self.inner.nlp_mut().hessian_values(
+            &x[..b],
+            new_x,
+            obj_factor,
+            &lambda[..r],
+            &mut values[..h],
+        ) {
             return false;
         }
         values[h..].fill(0.0);
@@ -525,6 +671,7 @@ impl Problem for MuscleDrivenNlp {
         let l = &self.layout;
         let mut rows = self
             .inner
+            .nlp()
             .scaling()
             .and_then(|s| s.constraints)
             .unwrap_or_else(|| vec![1.0; l.base_rows]);

@@ -6,7 +6,7 @@ use crate::actuation::MidpointState;
 use crate::ipopt::{CallbackTimes, IterationRecord, Settings, Solver, Status};
 use crate::ocp::initial_guess::default_guess;
 use crate::ocp::iterate::Iterate;
-use crate::ocp::solve::{OcpSolution, SolveError, StartSummary};
+use crate::ocp::solve::{OcpSolution, SolveError, StartSummary, TranscriptionKind};
 
 /// A solved (or failed) muscle-driven problem.
 #[derive(Clone, Debug)]
@@ -81,26 +81,11 @@ pub fn midpoint_states(
 }
 
 /// The largest unscaled residual of every row group at x: the torque transcription's
-/// (del, initial_momentum, final_momentum, target, path) and the appended ones (torque,
-/// activation, initial_activation).
+/// (reduced: del, initial_momentum, final_momentum, target; redundant: holonomic too) and
+/// the appended ones (torque, activation, initial_activation).
 pub fn residual_summary(nlp: &MuscleDrivenNlp, x: &[f64]) -> Vec<(String, f64)> {
-    let inner = nlp.torque_transcription();
-    let it = nlp.iterate(x);
-    let g = inner.constraint_residuals(&it);
-    let mut out: Vec<(String, f64)> = Vec::new();
-    for (first, count, kind) in inner.row_groups() {
-        if kind == "path" {
-            continue;
-        }
-        let worst = g[first..first + count]
-            .iter()
-            .fold(0.0f64, |a, v| a.max(v.abs()));
-        match out.iter_mut().find(|(k, _)| k == kind) {
-            Some((_, w)) => *w = w.max(worst),
-            None => out.push((kind.to_string(), worst)),
-        }
-    }
     let l = nlp.layout();
+    let mut out = nlp.skeleton().residual_groups(&x[..l.base_variables]);
     let r = nlp.muscle_residuals(x);
     let torque = l.intervals * l.dofs;
     let activation = l.intervals * l.muscles;
@@ -114,11 +99,32 @@ pub fn residual_summary(nlp: &MuscleDrivenNlp, x: &[f64]) -> Vec<(String, f64)> 
     out
 }
 
-/// Solves from the default start (or `start`), `progress` called every iteration.
+/// Solves on the reduced transcription from the default start (or `start`), `progress`
+/// called every iteration.
 pub fn solve_muscle_driven(
     problem: &MuscleDrivenProblem,
     start: Option<(&Iterate, &MuscleState)>,
     settings: &Settings,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+) -> Result<MuscleSolution, SolveError> {
+    solve_muscle_driven_with(
+        problem,
+        start,
+        settings,
+        TranscriptionKind::Reduced,
+        progress,
+    )
+}
+
+/// Solves on the given torque transcription (reduced or redundant, as the scenario's
+/// `[solver] transcription` says) from the default start (or `start`), `progress` called
+/// every iteration. The solution's trajectory is in joint angles either way (read back
+/// from the directors on the redundant transcription).
+pub fn solve_muscle_driven_with(
+    problem: &MuscleDrivenProblem,
+    start: Option<(&Iterate, &MuscleState)>,
+    settings: &Settings,
+    kind: TranscriptionKind,
     progress: &mut dyn FnMut(&IterationRecord) -> bool,
 ) -> Result<MuscleSolution, SolveError> {
     let (it0, s0) = match start {
@@ -126,7 +132,12 @@ pub fn solve_muscle_driven(
         None => default_start(problem),
     };
     // Ipopt sees the scaled NLP (every tolerance relative to the problem's scales).
-    let mut scaled = crate::ipopt::Scaled::new(MuscleDrivenNlp::new(problem.clone(), &it0, &s0)?);
+    let mut scaled = crate::ipopt::Scaled::new(MuscleDrivenNlp::with_transcription(
+        problem.clone(),
+        &it0,
+        &s0,
+        kind,
+    )?);
     let (status, x, iterations, seconds, history, times, error) =
         match Solver::new(crate::ocp::solve::prescaled_settings(settings))
             .solve_with_callback(&mut scaled, |r| progress(r))
@@ -157,14 +168,7 @@ pub fn solve_muscle_driven(
     let nlp = scaled.inner;
     let trajectory = nlp.iterate(&x);
     let state = nlp.muscle_state(&x);
-    let mut objective = nlp.muscle_objective(&x);
-    {
-        let inner = nlp.torque_transcription();
-        objective += inner
-            .problem()
-            .criterion
-            .value(&inner.context(), &trajectory);
-    }
+    let objective = nlp.muscle_objective(&x) + nlp.skeleton_objective(&x);
     let residuals = residual_summary(&nlp, &x);
     let midpoints = midpoint_states(problem, &trajectory, &state);
     let success = status.is_success();
@@ -191,7 +195,7 @@ pub fn solve_muscle_driven(
             quality: crate::ocp::quality::assess(
                 &problem.base,
                 &trajectory_for_quality,
-                crate::ocp::quality::Forcing::JointTorques,
+                kind.forcing(),
                 &Default::default(),
             ),
             scale_check: Default::default(),
