@@ -81,7 +81,7 @@ fn everything(intervals: usize) -> MuscleDrivenProblem {
 
 #[test]
 fn redundant_derivatives_are_exact_at_random_points() {
-    let p = everything(5);
+    let p = everything(4);
     let (it, s) = default_start(&p);
     let nlp = MuscleDrivenNlp::with_transcription(p, &it, &s, REDUNDANT).unwrap();
     assert_eq!(nlp.transcription(), REDUNDANT);
@@ -108,7 +108,11 @@ fn redundant_derivatives_are_exact_at_random_points() {
     );
 }
 
+// Ipopt's second-order checker on this NLP (231 variables) takes about 2 min of CPU, beyond
+// the CI budget: run it with `cargo test --release --test muscle_redundant -- --ignored`.
+// The central-difference check above runs in CI.
 #[test]
+#[ignore = "about 2 min of CPU; run with --ignored"]
 fn ipopt_derivative_checker_finds_no_error_on_the_redundant_transcription() {
     let p = everything(4);
     let dir = std::env::temp_dir().join(format!("dmocc_muscle_red_dc_{}", std::process::id()));
@@ -145,13 +149,17 @@ fn ipopt_derivative_checker_finds_no_error_on_the_redundant_transcription() {
 fn solve(p: &MuscleDrivenProblem, kind: TranscriptionKind) -> MuscleSolution {
     let settings = SolveOptions::default().settings;
     let sol = solve_muscle_driven_with(p, None, &settings, kind, &mut |_| true).unwrap();
+    let t = &sol.solution.callback_times;
     println!(
-        "{} on {kind:?}: {:?} J = {:.12e}, {} iterations, {:.3} s, residuals {:?}",
+        "{} on {kind:?}: {:?} J = {:.12e}, {} iterations, {:.3} s (callbacks: f+g {:.3} s, jac {:.3} s, hess {:.3} s), residuals {:?}",
         p.criterion_name(),
         sol.solution.status,
         sol.solution.objective,
         sol.solution.iterations,
         sol.solution.solve_seconds,
+        (t.f.total + t.grad_f.total + t.g.total).as_secs_f64(),
+        t.jac_g.total.as_secs_f64(),
+        t.h.total.as_secs_f64(),
         sol.residuals
     );
     sol

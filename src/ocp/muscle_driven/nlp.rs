@@ -433,22 +433,39 @@ impl MuscleDrivenNlp {
                 l.activation(n + 1, a - mm)
             }
         };
+        // The variables the coordinates of the interval depend on, and du/dx on them.
+        let mut vars: Vec<usize> = (0..2 * d)
+            .flat_map(|c| map(c).gradient.iter().map(|&(v, _)| v))
+            .collect();
+        vars.sort_unstable();
+        vars.dedup();
+        let pos = |v: usize| vars.binary_search(&v).expect("a listed variable");
+        let mut jac = DMatrix::zeros(2 * d, vars.len());
         for c in 0..2 * d {
-            for c2 in 0..2 * d {
-                let hc = h[(c, c2)];
-                for &(v, gv) in &map(c).gradient {
-                    for &(w, gw) in &map(c2).gradient {
-                        if v >= w {
-                            emit(v, w, hc * gv * gw);
-                        }
-                    }
+            for &(v, g) in &map(c).gradient {
+                jac[(c, pos(v))] += g;
+            }
+        }
+        let mut hq = jac.transpose() * h.view((0, 0), (2 * d, 2 * d)) * &jac;
+        if curved {
+            let dq = self.interval_jacobian(n, u, s);
+            for c in 0..2 * d {
+                let g: f64 = (0..d).map(|j| mu[j] * dq[(j, c)]).sum();
+                for &(v, w, hv) in &map(c).hessian {
+                    let (pv, pw) = (pos(v), pos(w));
+                    hq[(pv.max(pw), pv.min(pw))] += g * hv;
                 }
             }
-            for a in 0..2 * mm {
-                let hca = h[(c, 2 * d + a)];
-                for &(v, gv) in &map(c).gradient {
-                    emit(v, activation(a), hca * gv);
-                }
+        }
+        for a in 0..vars.len() {
+            for b in 0..=a {
+                emit(vars[a], vars[b], hq[(a, b)]);
+            }
+        }
+        let hqa = jac.transpose() * h.view((0, 2 * d), (2 * d, 2 * mm));
+        for a in 0..vars.len() {
+            for k in 0..2 * mm {
+                emit(vars[a], activation(k), hqa[(a, k)]);
             }
         }
         for m in 0..mm {
@@ -456,15 +473,6 @@ impl MuscleDrivenNlp {
             emit(activation(m), activation(m), h[(i0, i0)]);
             emit(activation(mm + m), activation(m), h[(i1, i0)]);
             emit(activation(mm + m), activation(mm + m), h[(i1, i1)]);
-        }
-        if curved {
-            let jac = self.interval_jacobian(n, u, s);
-            for c in 0..2 * d {
-                let g: f64 = (0..d).map(|j| mu[j] * jac[(j, c)]).sum();
-                for &(v, w, hv) in &map(c).hessian {
-                    emit(v, w, g * hv);
-                }
-            }
         }
     }
 
