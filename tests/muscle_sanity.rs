@@ -5,6 +5,8 @@
 //! (b) that evaluation (and so the library) against the figures as the page prints them,
 //!     to half a unit in the last printed digit.
 //! The printed figures have 3 to 10 significant digits; the test prints the count of each.
+// The written-out formulas index the table, the forces and the torques by muscle and joint.
+#![allow(clippy::needless_range_loop)]
 use dmocc::actuation::finger::index_finger_muscles;
 use dmocc::actuation::ActivationDynamics;
 
