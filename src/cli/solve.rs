@@ -208,6 +208,7 @@ fn write_guess(
     })?;
     let objective = s.problem.criterion.value(&nlp.context(), &guess);
     let pseudo = OcpSolution {
+        transcription: Default::default(),
         criterion: s.problem.criterion.name(),
         status: dmocc::ipopt::Status::Succeeded,
         objective,

@@ -60,6 +60,8 @@ pub struct SystemBuilder {
     distal_ends: Vec<Vector3<f64>>,
     joints: Vec<Joint>,
     springs: Option<JointSprings>,
+    /// Per-joint springs of [`SystemBuilder::joint_spring`]: (joint, K, C, u_rest \[rad\]).
+    joint_springs: Vec<(usize, Vec<f64>, Vec<f64>, Vec<f64>)>,
 }
 
 impl SystemBuilder {
@@ -71,6 +73,7 @@ impl SystemBuilder {
             distal_ends: Vec::new(),
             joints: Vec::new(),
             springs: None,
+            joint_springs: Vec::new(),
         }
     }
 
@@ -157,21 +160,92 @@ impl SystemBuilder {
         self.joint(name, JointKind::Free, parent, child)
     }
 
+    /// The distal end of `body` (geometry frame): where its next joint sits by default, and
+    /// the point a scenario's `[target]` takes when it names no `point` (None for the base).
+    pub fn distal_end(&self, body: BodyId) -> Option<[f64; 3]> {
+        body.0.map(|k| self.distal_ends[k].into())
+    }
+
     /// Sets where joint `joint` sits on its parent and on its child (geometry frames).
     pub fn joint_points(&mut self, joint: usize, parent_point: [f64; 3], child_point: [f64; 3]) {
         self.joints[joint].parent_point = Vector3::from(parent_point);
         self.joints[joint].child_point = Vector3::from(child_point);
     }
 
-    /// Adds linear joint springs and dampers (one entry per degree of freedom).
+    /// Adds linear joint springs and dampers (one entry per degree of freedom of the whole
+    /// system); replaces any [`SystemBuilder::joint_spring`].
     pub fn springs(&mut self, springs: JointSprings) {
         self.springs = Some(springs);
+        self.joint_springs.clear();
+    }
+
+    /// A visco-elastic element on joint `joint` (a scenario joint's `stiffness`,
+    /// `damping` and `rest_deg`): the generalised force f_i = -K_i (u_i - u_rest,i) - C_i
+    /// udot_i on each of its degrees of freedom; one value per degree of freedom of the
+    /// joint, or one value for all of them. Stiffness in N m/rad (N/m on a free joint's
+    /// translations), damping in N m s/rad, rest angles in degrees (as the scenario files;
+    /// a free joint's translations in m). Joints without an entry get K = C = 0, rest 0;
+    /// when every K and C is zero the system has no springs, as from a scenario file.
+    pub fn joint_spring(
+        &mut self,
+        joint: usize,
+        stiffness: &[f64],
+        damping: &[f64],
+        rest_deg: &[f64],
+    ) -> &mut Self {
+        let rest = rest_deg.iter().map(|v| v.to_radians()).collect();
+        self.joint_springs
+            .push((joint, stiffness.to_vec(), damping.to_vec(), rest));
+        self.springs = None;
+        self
+    }
+
+    /// The springs of every [`SystemBuilder::joint_spring`], one entry per degree of
+    /// freedom in joint order (None when every K and C is zero).
+    fn assembled_springs(&self) -> Result<Option<JointSprings>, SystemError> {
+        let mut s = JointSprings {
+            stiffness: Vec::new(),
+            damping: Vec::new(),
+            rest: Vec::new(),
+        };
+        for (j, joint) in self.joints.iter().enumerate() {
+            let dofs = joint.kind.dofs();
+            let entry = self.joint_springs.iter().rev().find(|e| e.0 == j);
+            let per_dof = |v: Option<&Vec<f64>>, what: &str| -> Result<Vec<f64>, SystemError> {
+                match v.map(Vec::as_slice) {
+                    None | Some([]) => Ok(vec![0.0; dofs]),
+                    Some([x]) => Ok(vec![*x; dofs]),
+                    Some(list) if list.len() == dofs => Ok(list.to_vec()),
+                    Some(list) => Err(SystemError::Springs(format!(
+                        "joint `{}`: {what} has {} entries, the joint has {dofs} degree(s) of freedom (give one value or {dofs})",
+                        joint.name,
+                        list.len()
+                    ))),
+                }
+            };
+            s.stiffness
+                .extend(per_dof(entry.map(|e| &e.1), "stiffness")?);
+            s.damping.extend(per_dof(entry.map(|e| &e.2), "damping")?);
+            s.rest.extend(per_dof(entry.map(|e| &e.3), "rest_deg")?);
+        }
+        if let Some(&(j, ..)) = self.joint_springs.iter().find(|e| e.0 >= self.joints.len()) {
+            return Err(SystemError::Springs(format!(
+                "joint_spring names joint {j}, the builder has {} joints",
+                self.joints.len()
+            )));
+        }
+        let any = s.stiffness.iter().chain(&s.damping).any(|&x| x != 0.0);
+        Ok(any.then_some(s))
     }
 
     /// Checks the tree and builds the system.
     pub fn build(self) -> Result<MultibodySystem, SystemError> {
+        let springs = match &self.springs {
+            Some(s) => Some(s.clone()),
+            None => self.assembled_springs()?,
+        };
         let system = MultibodySystem::new(self.bodies, self.joints, self.gravity)?;
-        match self.springs {
+        match springs {
             Some(s) => system.with_springs(s),
             None => Ok(system),
         }

@@ -1,9 +1,25 @@
 //! Building an optimal control problem in code, with the defaults of the scenario files:
-//! start and end at rest, no bounds, no target until one is given.
+//! start and end at rest, no bounds, no target until one is given, the per-step bound of
+//! [`super::problem::DEFAULT_MAX_STEP_DEG`], the reduced transcription.
+//!
+//! Every section of a scenario file has its method: `[[joints]]` angles and bounds
+//! ([`ProblemBuilder::initial_deg`], [`ProblemBuilder::joint_bounds_deg`],
+//! [`ProblemBuilder::torque_bounds`]), `[time] max_step_deg`
+//! ([`ProblemBuilder::max_step_deg`]), `[boundary]` ([`ProblemBuilder::initial_momentum`],
+//! [`ProblemBuilder::final_momentum`], [`ProblemBuilder::initial_free`]), `[target]` and
+//! `[[targets]]` ([`ProblemBuilder::final_point`], [`ProblemBuilder::final_points`],
+//! [`ProblemBuilder::final_configuration_deg`], [`ProblemBuilder::final_orientation`]),
+//! `[criterion]` ([`ProblemBuilder::criterion`], [`ProblemBuilder::criterion_terms`],
+//! [`ProblemBuilder::criterion_point`]), `[[path_constraints]]`
+//! ([`ProblemBuilder::half_space`], [`ProblemBuilder::point_box`]) and `[solver]`
+//! ([`ProblemBuilder::transcription`], [`ProblemBuilder::solve_options`], returned by
+//! [`ProblemBuilder::build_with_options`]). Joint springs and dampers belong to the system:
+//! [`crate::mechanics::builder::SystemBuilder::joint_spring`].
 use super::criteria::{criterion_by_name, Criterion, CRITERION_NAMES};
 use super::problem::{
     InitialConfiguration, OptimalControlProblem, PathConstraint, ProblemError, Target,
 };
+use super::solve::{SolveOptions, TranscriptionKind};
 use crate::mechanics::builder::BodyRef;
 use crate::mechanics::{BodyPoint, MultibodySystem};
 use nalgebra::Vector3;
@@ -13,6 +29,12 @@ use nalgebra::Vector3;
 pub struct ProblemBuilder {
     problem: OptimalControlProblem,
     criterion: Option<String>,
+    /// Weighted criterion terms by name (`[criterion] terms`), instead of `criterion`.
+    terms: Option<Vec<(f64, String)>>,
+    /// The body point of the Cartesian criteria (`criterion.jerk_body`; default the first
+    /// target point).
+    criterion_point: Option<BodyPoint>,
+    options: SolveOptions,
     error: Option<String>,
 }
 
@@ -41,8 +63,56 @@ impl ProblemBuilder {
                 max_step: Some(super::problem::DEFAULT_MAX_STEP_DEG.to_radians()),
             },
             criterion: Some("min_effort".into()),
+            terms: None,
+            criterion_point: None,
+            options: SolveOptions::default(),
             error: None,
         }
+    }
+
+    /// The per-step bound Delta \[deg\] on every rotational joint coordinate (`[time]
+    /// max_step_deg`; see [`OptimalControlProblem::max_step`]); None switches it off
+    /// (`max_step_deg = "off"`).
+    pub fn max_step_deg(mut self, delta: Option<f64>) -> Self {
+        self.problem.max_step = delta.map(f64::to_radians);
+        self
+    }
+
+    /// The transcription (`[solver] transcription`): reduced (joint angles, the default) or
+    /// redundant (director coordinates). It goes into the [`SolveOptions`] of
+    /// [`ProblemBuilder::build_with_options`]; `build` checks that the transcription can
+    /// take the problem.
+    pub fn transcription(mut self, kind: TranscriptionKind) -> Self {
+        self.options.transcription = kind;
+        self
+    }
+
+    /// The solver settings, starts and seed (`[solver]`); the transcription given by
+    /// [`ProblemBuilder::transcription`] is kept when called after it, replaced when
+    /// called before.
+    pub fn solve_options(mut self, options: SolveOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// A weighted sum of named criteria (`[criterion] terms`): J = sum_i w_i J_i, with
+    /// w_i >= 0 and finite, not all zero.
+    pub fn criterion_terms(mut self, terms: &[(f64, &str)]) -> Self {
+        self.terms = Some(terms.iter().map(|(w, n)| (*w, n.to_string())).collect());
+        self.criterion = None;
+        self
+    }
+
+    /// The body point of the Cartesian criteria (min_jerk, min_jerk_interior;
+    /// `criterion.jerk_body` and `criterion.jerk_point`); default the first target point.
+    pub fn criterion_point(mut self, body: impl BodyRef, point: [f64; 3]) -> Self {
+        match self.point(&body, point) {
+            Some(p) => self.criterion_point = Some(p),
+            None => {
+                self.error = Some("criterion_point: names the base, which does not move".into())
+            }
+        }
+        self
     }
 
     /// The initial joint angles \[deg\].
@@ -208,20 +278,56 @@ impl ProblemBuilder {
         self
     }
 
-    /// Checks and returns the problem.
-    pub fn build(mut self) -> Result<OptimalControlProblem, ProblemError> {
+    /// Checks and returns the problem (with the reduced transcription unless
+    /// [`ProblemBuilder::transcription`] chose another, which is then checked to take the
+    /// problem; its choice is returned by [`ProblemBuilder::build_with_options`]).
+    pub fn build(self) -> Result<OptimalControlProblem, ProblemError> {
+        self.build_with_options().map(|(problem, _)| problem)
+    }
+
+    /// Checks and returns the problem and the options to solve it with (the
+    /// transcription, settings, starts and seed given to the builder):
+    /// `let (problem, options) = builder.build_with_options()?; problem.solve(&options)`.
+    pub fn build_with_options(
+        mut self,
+    ) -> Result<(OptimalControlProblem, SolveOptions), ProblemError> {
         if let Some(e) = self.error.take() {
             return Err(ProblemError::Invalid(e));
         }
+        let point = self
+            .criterion_point
+            .as_ref()
+            .or(self.problem.target.first_point());
+        let term = |name: &str| {
+            criterion_by_name(name, point).ok_or_else(|| {
+                ProblemError::Invalid(format!("`{name}` is not a criterion here; use one of {CRITERION_NAMES:?} (the jerk criteria need a point target or a criterion point)"))
+            })
+        };
         if let Some(name) = &self.criterion {
-            let point = self.problem.target.first_point();
-            let term = criterion_by_name(name, point).ok_or_else(|| {
-                ProblemError::Invalid(format!("`{name}` is not a criterion here; use one of {CRITERION_NAMES:?} (the jerk criteria need a point target)"))
-            })?;
-            self.problem.criterion = Criterion::single(term);
+            self.problem.criterion = Criterion::single(term(name)?);
+        } else if let Some(terms) = &self.terms {
+            let mut list = Vec::new();
+            for (w, name) in terms {
+                if !(w.is_finite() && *w >= 0.0) {
+                    return Err(ProblemError::Invalid(format!(
+                        "criterion term `{name}`: the weight must be finite and >= 0, got {w}"
+                    )));
+                }
+                list.push((*w, term(name)?));
+            }
+            if list.iter().all(|(w, _)| *w == 0.0) {
+                return Err(ProblemError::Invalid(
+                    "every criterion weight is zero, so there is nothing to minimise".into(),
+                ));
+            }
+            self.problem.criterion = Criterion { terms: list };
         }
         self.problem.validate()?;
-        Ok(self.problem)
+        if self.options.transcription == TranscriptionKind::Redundant {
+            let start = super::initial_guess::default_guess(&self.problem);
+            super::redundant::RedundantTranscription::new(self.problem.clone(), &start)?;
+        }
+        Ok((self.problem, self.options))
     }
 }
 

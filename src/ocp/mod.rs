@@ -16,6 +16,7 @@ pub mod problem;
 pub mod quality;
 pub mod redundant;
 pub mod refine;
+pub mod solution;
 pub mod solve;
 pub mod transcription;
 pub mod variables;

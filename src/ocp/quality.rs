@@ -142,7 +142,7 @@ pub enum Forcing {
 }
 
 /// B_n with DF(u_n) = P(q_n) B_n (identity for joint torques).
-fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcing) -> DMatrix<f64> {
+pub(crate) fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcing) -> DMatrix<f64> {
     let d = system.dofs();
     match forcing {
         Forcing::JointTorques => DMatrix::identity(d, d),
@@ -167,7 +167,7 @@ fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcin
 /// an impulse is taken with the node's velocity: (u_{n+1} - u_{n-1})/(2 dt) inside,
 /// (u_1 - u_0)/dt and (u_N - u_{N-1})/dt at the ends. A mode F_n = (-1)^n c that the
 /// equations of motion do not see does no work.
-fn energy_and_work(
+pub(crate) fn energy_and_work(
     problem: &OptimalControlProblem,
     it: &Iterate,
     forcing: Forcing,

@@ -89,6 +89,9 @@ pub struct OcpSolution {
     pub quality: super::quality::Quality,
     /// The check of the solve's scales in physical units (and the re-solves it caused).
     pub scale_check: ScaleCheck,
+    /// The transcription that produced the solution (how its controls act: see
+    /// [`OcpSolution::momenta`]).
+    pub transcription: TranscriptionKind,
 }
 
 /// What a multi-start found.
@@ -370,6 +373,7 @@ fn solve_once(
     Ok(OcpSolution {
         quality,
         scale_check: ScaleCheck::default(),
+        transcription: kind,
         criterion: problem.criterion.name(),
         status,
         objective,

@@ -239,8 +239,9 @@ impl SolutionFile {
             }
             None => (Vec::new(), Vec::new()),
         };
-        let dynamics = crate::mechanics::ReducedDynamics::new(&problem.system);
-        let momentum = it.momenta(&dynamics);
+        // The momenta of the solution's own transcription (a redundant solution's controls
+        // act through the director-built null space).
+        let momentum = solution.momenta(problem);
         let kinetic_energy = momentum
             .iter()
             .zip(&it.nodes)

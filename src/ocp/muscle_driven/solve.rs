@@ -195,6 +195,7 @@ pub fn solve_muscle_driven(
                 &Default::default(),
             ),
             scale_check: Default::default(),
+            transcription: crate::ocp::solve::TranscriptionKind::Reduced,
         },
         state,
         midpoints,
