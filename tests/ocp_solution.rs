@@ -66,7 +66,8 @@ fn a_redundant_solution_at_rest_reports_zero_end_momenta() {
     );
     assert!(norm(&wrong[0]).max(norm(&wrong[n])) > 1e-6);
     // The solution file reports the same momenta, and zero kinetic energy at both ends.
-    let residuals = dmocc::ocp::checks::Residuals::default();
+    let residuals =
+        dmocc::ocp::checks::residuals_in(problem, s.transcription, &s.trajectory).unwrap();
     let f = dmocc::report::SolutionFile::new("box", problem, &s, &scenario.dof_names, residuals);
     assert_eq!(f.momentum, pi);
     assert!(f.kinetic_energy[0].abs() < 1e-15 && f.kinetic_energy[n].abs() < 1e-15);

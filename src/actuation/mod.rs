@@ -1,17 +1,53 @@
 //! Muscle-tendon actuation, usable on any model of the mechanics layer.
 //!
-//! - [`curves`]: De Groote et al. (2016)'s active and passive force-length and
-//!   force-velocity curves with OpenSim's constants;
-//! - [`muscle`]: the rigid-tendon Hill unit (pennation at constant width, fibre damping),
-//!   F = F_max (a f_L f_V + f_PE + beta v~) cos(alpha);
-//! - [`path`]: muscle-tendon lengths l_MT(u) (constant moment arms or a polynomial) and
-//!   the moment arms r = -dl_MT/du;
-//! - [`activation`]: the smooth activation dynamics da/dt(e, a) with b, tau_a, tau_d;
-//! - [`set`]: a [`MuscleSet`] giving the net generalised force sum_m r_m F_m and its exact
-//!   first and second derivatives on an interval of the midpoint discretisation.
+//! # The model
 //!
-//! Everything is generic over the mechanics' [`crate::mechanics::scalar::Real`], so exact
-//! derivatives come from dual numbers run through the same code.
+//! A muscle-tendon unit ([`MuscleTendonUnit`], [`muscle`]) is a rigid-tendon Hill model:
+//! its path ([`path`], [`MusclePath`]) gives the muscle-tendon length without the tendon
+//! slack length, x(u) = l_MT(u) - l_ts (constant moment arms, x = l_0 - r . u, or a
+//! polynomial in u), and the moment arms r = -dx/du. The fibre has constant width
+//! w = l_opt sin(alpha0): l_M = sqrt(x^2 + w^2), cos(alpha) = x / l_M, normalised length
+//! l~ = l_M / l_opt and velocity v~ = xdot cos(alpha) / v_max (v_max = 10 l_opt/s). The
+//! tendon force is
+//!
+//! F = F_max (a f_L(l~) f_V(v~) + f_PE(l~) + beta v~) cos(alpha),
+//!
+//! with De Groote et al. (2016)'s active force-length f_L, force-velocity f_V and passive
+//! f_PE curves and OpenSim's constants ([`curves`]), the fibre damping beta = 0.01 and
+//! the activation a. The generalised force on the coordinates is Q = r(u) F (virtual
+//! work). Activations follow De Groote's smooth first-order dynamics ([`activation`],
+//! [`ActivationDynamics`]): da/dt = \[(f + 1/2)/(tau_a (1/2 + 3/2 a)) + (1/2 + 3/2 a)
+//! (1/2 - f)/tau_d\] (e - a), f = 1/2 tanh(b (e - a)), with the excitation e
+//! (tau_a = 15 ms, tau_d = 60 ms, b = 10 by default).
+//!
+//! # In the optimal control problem
+//!
+//! A [`MuscleSet`] ([`set`]) gives the net force sum_m r_m F_m on an interval of the
+//! midpoint discretisation (at u_{n+1/2}, du = (u_{n+1} - u_n)/dt, a_{n+1/2}) with its
+//! exact first and second derivatives. [`crate::ocp::muscle_driven`] ties it to the torque
+//! transcription: the rows tau_n - sum_m r_m F_m - rho_n = 0 (rho optional reserves), the
+//! midpoint activation rows (a_{n+1} - a_n)/dt = da/dt(e_n, a_{n+1/2}) and a_0 = e_0, with
+//! the criteria min_excitation and min_activation. The canonical six-muscle index finger
+//! is [`finger::index_finger_muscles`] (docs/muscle_finger.md). Everything is generic over
+//! the mechanics' [`crate::mechanics::scalar::Real`], so exact derivatives come from dual
+//! numbers run through the same code.
+//!
+//! ```
+//! use dmocc::actuation::{MusclePath, MuscleTendonUnit};
+//!
+//! // A flexor of 100 N with l_opt = 5 cm and no pennation, 1 cm moment arm on one joint,
+//! // its fibre at the optimal length at u = 0.
+//! let path = MusclePath::ConstantMomentArms { length_at_zero: 0.05, moment_arms: vec![0.01] };
+//! let m = MuscleTendonUnit::new("flexor", 100.0, 0.05, 0.0, path);
+//! // Fully active, isometric, at the optimal length: F = F_max (f_L(1) = f_V(0) = 1 and
+//! // the passive force is negligible there).
+//! let (force, fibre) = m.state(&[0.0], &[0.0], 1.0);
+//! assert!((fibre.length - 1.0).abs() < 1e-15 && fibre.velocity == 0.0);
+//! assert!((force / 100.0 - 1.0).abs() < 0.01, "{force}");
+//! // Its torque on the joint is r F.
+//! let q = m.generalised_force(&[0.0], &[0.0], 1.0);
+//! assert!((q[0] - 0.01 * force).abs() < 1e-15);
+//! ```
 pub mod activation;
 pub mod curves;
 pub mod finger;

@@ -20,7 +20,8 @@ pub struct Iterate {
     /// Per-iterate data that a criterion term computes once and reuses in its value,
     /// gradient and Hessian at this point (filled on first use; see
     /// [`Iterate::criterion_cache`]). Change `u` or `tau` only through [`Iterate::new`].
-    pub term_cache: OnceLock<Arc<dyn Any + Send + Sync>>,
+    /// Internal: reached only through [`Iterate::criterion_cache`].
+    pub(crate) term_cache: OnceLock<Arc<dyn Any + Send + Sync>>,
 }
 
 impl Iterate {

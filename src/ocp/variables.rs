@@ -75,7 +75,7 @@ pub trait HessianSink {
 }
 
 /// A dense gradient over x.
-pub struct DenseGradient<'a> {
+pub(crate) struct DenseGradient<'a> {
     /// The layout.
     pub layout: &'a Layout,
     /// The gradient, n_x entries.
@@ -93,7 +93,7 @@ impl GradientSink for DenseGradient<'_> {
 }
 
 /// Collects the lower-triangle sparsity of a Hessian.
-pub struct HessianPattern<'a> {
+pub(crate) struct HessianPattern<'a> {
     /// The layout.
     pub layout: &'a Layout,
     /// (row, col) with row >= col, in first-seen order.
@@ -133,7 +133,7 @@ impl HessianSink for HessianPattern<'_> {
 /// Accumulates Hessian values into a fixed pattern, expecting the entries in the order
 /// that [`HessianPattern`] recorded (`sequence`): each `add` then costs one comparison
 /// instead of a hash lookup. An entry out of that order falls back to the index.
-pub struct HessianSequence<'a> {
+pub(crate) struct HessianSequence<'a> {
     /// The layout.
     pub layout: &'a Layout,
     /// The recorded sequence of (key, entry index).
@@ -157,30 +157,6 @@ impl HessianSink for HessianSequence<'_> {
             };
             self.next += 1;
             self.values[k] += value;
-        }
-    }
-}
-
-/// Accumulates Hessian values into a fixed pattern.
-pub struct HessianValues<'a> {
-    /// The layout.
-    pub layout: &'a Layout,
-    /// The pattern's index.
-    pub index: &'a HashMap<(usize, usize), usize>,
-    /// Values, one per pattern entry.
-    pub values: &'a mut [f64],
-    /// Scale applied to every entry.
-    pub scale: f64,
-}
-
-impl HessianSink for HessianValues<'_> {
-    fn add(&mut self, a: Var, b: Var, value: f64) {
-        if let (Some(i), Some(j)) = (self.layout.index(a), self.layout.index(b)) {
-            let key = (i.max(j), i.min(j));
-            let k = self.index[&key];
-            // A diagonal entry reached through (a, b) and (b, a) with a != b cannot happen:
-            // i == j implies a == b.
-            self.values[k] += self.scale * value;
         }
     }
 }
