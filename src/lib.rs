@@ -55,6 +55,9 @@
 //!
 //! [`ocp::solve::OcpSolution`] holds Ipopt's status, the objective, the iterations and the
 //! trajectory ([`ocp::Iterate`]: u_n, tau_n and the nodal kinematics q_n = F(u_n));
+//! [`ocp::solve::OcpSolution::report`] reads off the time grid, coordinates, torques,
+//! momenta, energies, target paths, body orientations and the quality section for either
+//! transcription ([`ocp::solution`]);
 //! [`report::SolutionFile::new`] turns it into `solution.json`: the time grid, coordinates,
 //! torques, momenta, energies, the paths of the target points, every body's skeleton at
 //! every node, every criterion's value and the residual checks, which `dmocc plot` draws.

@@ -50,7 +50,10 @@ fn system_difference(a: &MultibodySystem, b: &MultibodySystem) -> Option<String>
 
 /// The criterion's terms as (weight, the term with its data, e.g. a jerk's body point).
 fn terms(c: &Criterion) -> Vec<(f64, String)> {
-    c.terms.iter().map(|(w, t)| (*w, format!("{t:?}"))).collect()
+    c.terms
+        .iter()
+        .map(|(w, t)| (*w, format!("{t:?}")))
+        .collect()
 }
 
 /// The first field in which two problems (and their solve options) differ.
@@ -70,7 +73,13 @@ fn first_difference(
         .or_else(|| differ("criterion", &terms(&a.criterion), &terms(&b.criterion)))
         .or_else(|| differ("path_constraints", &a.path_constraints, &b.path_constraints))
         .or_else(|| differ("max_step", &a.max_step, &b.max_step))
-        .or_else(|| differ("options.transcription", &oa.transcription, &ob.transcription))
+        .or_else(|| {
+            differ(
+                "options.transcription",
+                &oa.transcription,
+                &ob.transcription,
+            )
+        })
         .or_else(|| differ("options.starts", &oa.starts, &ob.starts))
         .or_else(|| differ("options.seed", &oa.seed, &ob.seed))
         .or_else(|| differ("options.settings", &oa.settings, &ob.settings))
@@ -484,4 +493,24 @@ fn the_builders_refuse_what_the_redundant_transcription_cannot_take() {
     s.joint_spring(1, &[1.0, 2.0], &[], &[]);
     let err = s.build().unwrap_err();
     assert!(err.to_string().contains("elbow"), "{err}");
+}
+
+#[test]
+fn the_comparison_names_the_first_differing_field() {
+    // The comparison is not blind: one torque bound changed in code is reported by field.
+    let file = scenario("index_finger");
+    let (problem, options) = index_finger(None)
+        .torque_bounds(&[(-1.0, 1.0), (-1.0, 1.0), (-1.0, 0.5)])
+        .solve_options(starts(8))
+        .build_with_options()
+        .unwrap();
+    let d = first_difference((&problem, &options), (&file.problem, &file.options)).unwrap();
+    assert!(d.starts_with("torque_bounds:"), "{d}");
+    // So is a per-step bound left at its default (the file switches it off).
+    let (problem, options) = index_finger(Some(30.0))
+        .solve_options(starts(8))
+        .build_with_options()
+        .unwrap();
+    let d = first_difference((&problem, &options), (&file.problem, &file.options)).unwrap();
+    assert!(d.starts_with("max_step:"), "{d}");
 }

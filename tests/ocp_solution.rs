@@ -115,7 +115,11 @@ fn both_transcriptions_report_the_same_momenta_and_energies() {
         b.energies.work.clone(),
     ];
     let de = largest_difference(&ea, &eb);
-    let e_scale = a.energies.kinetic.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let e_scale = a
+        .energies
+        .kinetic
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
     println!(
         "reduced vs redundant: u {du:.2e} rad, momenta {dpi:.2e} of {scale:.2e} N m s, energies {de:.2e} of {e_scale:.2e} J"
     );

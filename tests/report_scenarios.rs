@@ -250,19 +250,65 @@ fn five_finger_hand() {
 }
 
 #[test]
+fn index_finger_muscles() {
+    compare("index_finger_muscles");
+}
+
+#[test]
 fn every_shipped_scenario_is_tested_here() {
     let source = include_str!("report_scenarios.rs");
     for e in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")).unwrap() {
         let p = e.unwrap().path();
         let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-        // Not yet run here: the muscle-driven comparison (its muscle figures are checked on
-        // solution files in tests/muscle_report.rs).
-        if stem == "index_finger_muscles" {
-            continue;
-        }
         assert!(
             source.contains(&format!("compare(\"{stem}\")")),
             "scenarios/{stem}.toml has no report test"
         );
     }
+}
+
+#[test]
+fn a_model_without_report_options_or_point_targets_is_drawn_as_itself() {
+    // A double pendulum swung to a final configuration, built in code (no `[report]`, no
+    // point target): the general figures draw it (its two bodies, one panel per joint),
+    // not the finger-only ones of solution files without body skeletons.
+    use dmocc::mechanics::builder::{SystemBuilder, BASE};
+    use dmocc::mechanics::{Matter, Shape};
+    use dmocc::ocp::builder::ProblemBuilder;
+    let rod = Shape::Cylinder {
+        length: 0.5,
+        radius: 0.02,
+    };
+    let mut b = SystemBuilder::new([0.0, 0.0, -9.81]);
+    let upper = b.body("upper", rod.clone(), Matter::Mass(1.0)).unwrap();
+    let lower = b.body("lower", rod, Matter::Mass(1.0)).unwrap();
+    b.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
+    b.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]);
+    let problem = ProblemBuilder::new(b.build().unwrap(), 1.0, 10)
+        .initial_deg(&[-90.0, 0.0])
+        .final_configuration_deg(&[-45.0, 10.0])
+        .criterion("min_torque_change")
+        .build()
+        .unwrap();
+    let solution = problem
+        .solve(&dmocc::ocp::solve::SolveOptions::default())
+        .unwrap();
+    let residuals =
+        dmocc::ocp::checks::residuals_in(&problem, solution.transcription, &solution.trajectory)
+            .unwrap();
+    let names = ["shoulder".to_string(), "elbow".to_string()];
+    let file = SolutionFile::new("pendulum", &problem, &solution, &names, residuals);
+    let f = dmocc::report::all_figures(std::slice::from_ref(&file));
+    let drawn = |name: &str| {
+        f.drawn
+            .iter()
+            .find(|(n, ..)| n == name)
+            .map(|d| d.2.clone())
+    };
+    let coords = drawn("joint_coordinates").expect("joint coordinates drawn");
+    assert_eq!(series(&coords, "series", &file.criterion), 2);
+    assert!(drawn("energies").is_some());
+    let snapshots = drawn("snapshots").expect("snapshots drawn");
+    assert_eq!(series(&snapshots, "body", &file.criterion), 4 * 2);
+    assert!(!snapshots.contains("Finger"), "drawn as a finger");
 }

@@ -33,17 +33,20 @@
 //! numbers run through the same code.
 //!
 //! ```
+//! use dmocc::actuation::curves::{active_force_length, passive_force_length};
 //! use dmocc::actuation::{MusclePath, MuscleTendonUnit};
 //!
 //! // A flexor of 100 N with l_opt = 5 cm and no pennation, 1 cm moment arm on one joint,
 //! // its fibre at the optimal length at u = 0.
 //! let path = MusclePath::ConstantMomentArms { length_at_zero: 0.05, moment_arms: vec![0.01] };
 //! let m = MuscleTendonUnit::new("flexor", 100.0, 0.05, 0.0, path);
-//! // Fully active, isometric, at the optimal length: F = F_max (f_L(1) = f_V(0) = 1 and
-//! // the passive force is negligible there).
+//! // Fully active and isometric at the optimal length: F = F_max (f_L(1) f_V(0) + f_PE(1))
+//! // with f_V(0) = 1 (De Groote's f_L(1) is 1 to 1e-3; the passive force adds about 2 %).
 //! let (force, fibre) = m.state(&[0.0], &[0.0], 1.0);
 //! assert!((fibre.length - 1.0).abs() < 1e-15 && fibre.velocity == 0.0);
-//! assert!((force / 100.0 - 1.0).abs() < 0.01, "{force}");
+//! let expected = 100.0 * (active_force_length(1.0) + passive_force_length(1.0));
+//! assert!((force - expected).abs() < 1e-12 * expected, "{force} {expected}");
+//! assert!((1.0..1.03).contains(&(force / 100.0)), "{force}");
 //! // Its torque on the joint is r F.
 //! let q = m.generalised_force(&[0.0], &[0.0], 1.0);
 //! assert!((q[0] - 0.01 * force).abs() < 1e-15);

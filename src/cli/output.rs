@@ -18,6 +18,10 @@ pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scena
             return Err(format!("--intervals {n}: N must be between 4 and 1000000"));
         }
         s.problem.intervals = n;
+        // The muscle-driven problem's skeleton too (it was converted before the override).
+        if let Some(m) = s.muscles.as_mut() {
+            m.base.intervals = n;
+        }
     }
     if let Some(k) = o.starts {
         if !(1..=10_000).contains(&k) {

@@ -142,7 +142,11 @@ pub enum Forcing {
 }
 
 /// B_n with DF(u_n) = P(q_n) B_n (identity for joint torques).
-pub(crate) fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcing) -> DMatrix<f64> {
+pub(crate) fn forcing_map(
+    system: &MultibodySystem,
+    node: &NodalKinematics,
+    forcing: Forcing,
+) -> DMatrix<f64> {
     let d = system.dofs();
     match forcing {
         Forcing::JointTorques => DMatrix::identity(d, d),

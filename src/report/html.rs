@@ -68,7 +68,12 @@ pub fn all_figures(solutions: &[SolutionFile]) -> Figures {
         return f;
     }
     let label = solutions[0].report.label().to_string();
-    let legacy = solutions[0].report == Default::default() && solutions[0].points.is_empty();
+    // The finger-only figures only for files written before body skeletons were stored
+    // (which the general figures cannot draw); a model without `[report]` and without
+    // point targets is drawn by the general code, not as a finger.
+    let legacy = solutions[0].report == Default::default()
+        && solutions[0].points.is_empty()
+        && solutions.iter().any(|s| s.bodies.is_empty());
     if let Some(sp) = &solutions[0].report.spiral {
         let plane = format!("{}-{}", sp.plane.labels[0], sp.plane.labels[1]);
         f.add(
