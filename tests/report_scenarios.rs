@@ -44,8 +44,16 @@ fn compare(scenario: &str) {
     let mut solutions: Vec<SolutionFile> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| {
-            let p = e.unwrap().path().join("solution.json");
-            p.exists().then(|| SolutionFile::read(&p).unwrap())
+            let folder = e.unwrap().path();
+            let p = folder.join("solution.json");
+            p.exists().then(|| {
+                // The report names each solution by its folder, the compared criterion's
+                // name (a muscle-driven sum's file holds the formula, e.g.
+                // `1*min_jerk+10*min_excitation` in `min_jerk+10min_excitation/`).
+                let mut f = SolutionFile::read(&p).unwrap();
+                f.criterion = folder.file_name().unwrap().to_string_lossy().to_string();
+                f
+            })
         })
         .collect();
     solutions.sort_by(|a, b| a.criterion.cmp(&b.criterion));
@@ -98,7 +106,13 @@ fn compare(scenario: &str) {
             4 * bodies,
             "{scenario} {c}: snapshot bodies"
         );
-        let anim = figure(&format!("animation_{c}"));
+        let anim = figure(&format!(
+            "animation_{}",
+            c.replace(
+                |ch: char| !(ch.is_ascii_alphanumeric() || "_-".contains(ch)),
+                "_"
+            )
+        ));
         assert_eq!(
             series(&anim, "body", c),
             bodies,
@@ -109,6 +123,30 @@ fn compare(scenario: &str) {
             bodies,
             "{scenario} {c}: one animation per body"
         );
+    }
+    // The muscle figures: one series per muscle for every muscle-driven solution.
+    for name in [
+        "muscle_excitations",
+        "muscle_activations",
+        "muscle_forces",
+        "muscle_fibre_lengths",
+        "muscle_fibre_velocities",
+    ] {
+        let driven: Vec<&SolutionFile> = solutions.iter().filter(|s| s.muscles.is_some()).collect();
+        assert_eq!(
+            out.join(format!("{name}.svg")).exists(),
+            !driven.is_empty(),
+            "{scenario}: {name}"
+        );
+        for s in driven {
+            let m = s.muscles.as_ref().unwrap().len();
+            assert_eq!(
+                series(&figure(name), "series", &s.criterion),
+                m,
+                "{scenario} {}: {name}",
+                s.criterion
+            );
+        }
     }
     // Panel titles: one per coordinate.
     for name in &first.joints {
