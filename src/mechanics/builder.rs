@@ -60,8 +60,17 @@ pub struct SystemBuilder {
     distal_ends: Vec<Vector3<f64>>,
     joints: Vec<Joint>,
     springs: Option<JointSprings>,
-    /// Per-joint springs of [`SystemBuilder::joint_spring`]: (joint, K, C, u_rest \[rad\]).
-    joint_springs: Vec<(usize, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// Per-joint springs of [`SystemBuilder::joint_spring`].
+    joint_springs: Vec<JointSpring>,
+}
+
+/// One joint's spring and damper: K, C and u_rest \[rad\] per degree of freedom.
+#[derive(Clone, Debug)]
+struct JointSpring {
+    joint: usize,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    rest: Vec<f64>,
 }
 
 impl SystemBuilder {
@@ -194,8 +203,12 @@ impl SystemBuilder {
         rest_deg: &[f64],
     ) -> &mut Self {
         let rest = rest_deg.iter().map(|v| v.to_radians()).collect();
-        self.joint_springs
-            .push((joint, stiffness.to_vec(), damping.to_vec(), rest));
+        self.joint_springs.push(JointSpring {
+            joint,
+            stiffness: stiffness.to_vec(),
+            damping: damping.to_vec(),
+            rest,
+        });
         self.springs = None;
         self
     }
@@ -210,7 +223,7 @@ impl SystemBuilder {
         };
         for (j, joint) in self.joints.iter().enumerate() {
             let dofs = joint.kind.dofs();
-            let entry = self.joint_springs.iter().rev().find(|e| e.0 == j);
+            let entry = self.joint_springs.iter().rev().find(|e| e.joint == j);
             let per_dof = |v: Option<&Vec<f64>>, what: &str| -> Result<Vec<f64>, SystemError> {
                 match v.map(Vec::as_slice) {
                     None | Some([]) => Ok(vec![0.0; dofs]),
@@ -224,11 +237,17 @@ impl SystemBuilder {
                 }
             };
             s.stiffness
-                .extend(per_dof(entry.map(|e| &e.1), "stiffness")?);
-            s.damping.extend(per_dof(entry.map(|e| &e.2), "damping")?);
-            s.rest.extend(per_dof(entry.map(|e| &e.3), "rest_deg")?);
+                .extend(per_dof(entry.map(|e| &e.stiffness), "stiffness")?);
+            s.damping
+                .extend(per_dof(entry.map(|e| &e.damping), "damping")?);
+            s.rest.extend(per_dof(entry.map(|e| &e.rest), "rest_deg")?);
         }
-        if let Some(&(j, ..)) = self.joint_springs.iter().find(|e| e.0 >= self.joints.len()) {
+        if let Some(j) = self
+            .joint_springs
+            .iter()
+            .map(|e| e.joint)
+            .find(|&j| j >= self.joints.len())
+        {
             return Err(SystemError::Springs(format!(
                 "joint_spring names joint {j}, the builder has {} joints",
                 self.joints.len()

@@ -160,6 +160,15 @@ pub(crate) fn forcing_map(
     }
 }
 
+/// The interval force F_k = tau_k - C (u_{k+1} - u_k)/dt (C the joint dampers).
+pub(crate) fn interval_force(system: &MultibodySystem, it: &Iterate, k: usize) -> DVector<f64> {
+    let damping = system.springs().map(|s| &s.damping);
+    DVector::from_fn(system.dofs(), |i, _| {
+        let du = it.u[k + 1][i] - it.u[k][i];
+        it.tau[k][i] - damping.map_or(0.0, |c| c[i]) * du / it.dt
+    })
+}
+
 /// Energies E_n and cumulative work W_n along the trajectory.
 ///
 /// The interval forces F_n = tau_n - C (u_{n+1} - u_n)/dt act at node n as the impulse
@@ -179,13 +188,7 @@ pub(crate) fn energy_and_work(
     let system = &problem.system;
     let dynamics = ReducedDynamics::new(system);
     let (n, d, dt) = (it.intervals(), problem.dofs(), it.dt);
-    let damping = system.springs().map(|s| s.damping.clone());
-    let force = |k: usize| -> DVector<f64> {
-        DVector::from_fn(d, |i, _| {
-            let du = it.u[k + 1][i] - it.u[k][i];
-            it.tau[k][i] - damping.as_ref().map_or(0.0, |c| c[i]) * du / dt
-        })
-    };
+    let force = |k: usize| interval_force(system, it, k);
     let maps: Vec<DMatrix<f64>> = it
         .nodes
         .iter()

@@ -181,13 +181,7 @@ pub fn momenta(
 ) -> Vec<Vec<f64>> {
     let system = &problem.system;
     let (n, d, dt) = (it.intervals(), problem.dofs(), it.dt);
-    let damping = system.springs().map(|s| s.damping.clone());
-    let force = |k: usize| -> DVector<f64> {
-        DVector::from_fn(d, |i, _| {
-            let du = it.u[k + 1][i] - it.u[k][i];
-            it.tau[k][i] - damping.as_ref().map_or(0.0, |c| c[i]) * du / dt
-        })
-    };
+    let force = |k: usize| super::quality::interval_force(system, it, k);
     let unforced = super::Iterate::new(problem, it.u.clone(), vec![vec![0.0; d]; n]);
     let plain = ReducedDynamics {
         damping: DVector::zeros(d),
