@@ -265,10 +265,14 @@ fn free_body_reorientation_in_code_equals_the_file() {
     assert_same("free_body_reorientation", built);
 }
 
+/// A digit of the hand: name, (length, radius) of its phalanges, where its MCP sits on the
+/// base, and its fingertip's target.
+type Digit = (&'static str, [(f64, f64); 3], [f64; 3], [f64; 3]);
+
 #[test]
 fn five_finger_hand_in_code_equals_the_file() {
     let mut s = SystemBuilder::new([0.0, 0.0, -9.81]);
-    let fingers: [(&str, [(f64, f64); 3], [f64; 3], [f64; 3]); 5] = [
+    let fingers: [Digit; 5] = [
         (
             "thumb",
             [(0.04, 0.011), (0.032, 0.01), (0.025, 0.009)],
