@@ -44,8 +44,16 @@ fn compare(scenario: &str) {
     let mut solutions: Vec<SolutionFile> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| {
-            let p = e.unwrap().path().join("solution.json");
-            p.exists().then(|| SolutionFile::read(&p).unwrap())
+            let folder = e.unwrap().path();
+            let p = folder.join("solution.json");
+            p.exists().then(|| {
+                // The report names each solution by its folder, the compared criterion's
+                // name (a muscle-driven sum's file holds the formula, e.g.
+                // `1*min_jerk+10*min_excitation` in `min_jerk+10min_excitation/`).
+                let mut f = SolutionFile::read(&p).unwrap();
+                f.criterion = folder.file_name().unwrap().to_string_lossy().to_string();
+                f
+            })
         })
         .collect();
     solutions.sort_by(|a, b| a.criterion.cmp(&b.criterion));
@@ -98,7 +106,13 @@ fn compare(scenario: &str) {
             4 * bodies,
             "{scenario} {c}: snapshot bodies"
         );
-        let anim = figure(&format!("animation_{c}"));
+        let anim = figure(&format!(
+            "animation_{}",
+            c.replace(
+                |ch: char| !(ch.is_ascii_alphanumeric() || "_-".contains(ch)),
+                "_"
+            )
+        ));
         assert_eq!(
             series(&anim, "body", c),
             bodies,
@@ -109,6 +123,30 @@ fn compare(scenario: &str) {
             bodies,
             "{scenario} {c}: one animation per body"
         );
+    }
+    // The muscle figures: one series per muscle for every muscle-driven solution.
+    for name in [
+        "muscle_excitations",
+        "muscle_activations",
+        "muscle_forces",
+        "muscle_fibre_lengths",
+        "muscle_fibre_velocities",
+    ] {
+        let driven: Vec<&SolutionFile> = solutions.iter().filter(|s| s.muscles.is_some()).collect();
+        assert_eq!(
+            out.join(format!("{name}.svg")).exists(),
+            !driven.is_empty(),
+            "{scenario}: {name}"
+        );
+        for s in driven {
+            let m = s.muscles.as_ref().unwrap().len();
+            assert_eq!(
+                series(&figure(name), "series", &s.criterion),
+                m,
+                "{scenario} {}: {name}",
+                s.criterion
+            );
+        }
     }
     // Panel titles: one per coordinate.
     for name in &first.joints {
@@ -250,19 +288,65 @@ fn five_finger_hand() {
 }
 
 #[test]
+fn index_finger_muscles() {
+    compare("index_finger_muscles");
+}
+
+#[test]
 fn every_shipped_scenario_is_tested_here() {
     let source = include_str!("report_scenarios.rs");
     for e in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")).unwrap() {
         let p = e.unwrap().path();
         let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-        // Not yet run here: the muscle-driven comparison (its muscle figures are checked on
-        // solution files in tests/muscle_report.rs).
-        if stem == "index_finger_muscles" {
-            continue;
-        }
         assert!(
             source.contains(&format!("compare(\"{stem}\")")),
             "scenarios/{stem}.toml has no report test"
         );
     }
+}
+
+#[test]
+fn a_model_without_report_options_or_point_targets_is_drawn_as_itself() {
+    // A double pendulum swung to a final configuration, built in code (no `[report]`, no
+    // point target): the general figures draw it (its two bodies, one panel per joint),
+    // not the finger-only ones of solution files without body skeletons.
+    use dmocc::mechanics::builder::{SystemBuilder, BASE};
+    use dmocc::mechanics::{Matter, Shape};
+    use dmocc::ocp::builder::ProblemBuilder;
+    let rod = Shape::Cylinder {
+        length: 0.5,
+        radius: 0.02,
+    };
+    let mut b = SystemBuilder::new([0.0, 0.0, -9.81]);
+    let upper = b.body("upper", rod.clone(), Matter::Mass(1.0)).unwrap();
+    let lower = b.body("lower", rod, Matter::Mass(1.0)).unwrap();
+    b.revolute("shoulder", BASE, upper, [1.0, 0.0, 0.0]);
+    b.revolute("elbow", upper, lower, [1.0, 0.0, 0.0]);
+    let problem = ProblemBuilder::new(b.build().unwrap(), 1.0, 10)
+        .initial_deg(&[-90.0, 0.0])
+        .final_configuration_deg(&[-45.0, 10.0])
+        .criterion("min_torque_change")
+        .build()
+        .unwrap();
+    let solution = problem
+        .solve(&dmocc::ocp::solve::SolveOptions::default())
+        .unwrap();
+    let residuals =
+        dmocc::ocp::checks::residuals_in(&problem, solution.transcription, &solution.trajectory)
+            .unwrap();
+    let names = ["shoulder".to_string(), "elbow".to_string()];
+    let file = SolutionFile::new("pendulum", &problem, &solution, &names, residuals);
+    let f = dmocc::report::all_figures(std::slice::from_ref(&file));
+    let drawn = |name: &str| {
+        f.drawn
+            .iter()
+            .find(|(n, ..)| n == name)
+            .map(|d| d.2.clone())
+    };
+    let coords = drawn("joint_coordinates").expect("joint coordinates drawn");
+    assert_eq!(series(&coords, "series", &file.criterion), 2);
+    assert!(drawn("energies").is_some());
+    let snapshots = drawn("snapshots").expect("snapshots drawn");
+    assert_eq!(series(&snapshots, "body", &file.criterion), 4 * 2);
+    assert!(!snapshots.contains("Finger"), "drawn as a finger");
 }

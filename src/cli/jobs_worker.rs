@@ -83,6 +83,9 @@ pub struct WireSolution {
     /// The first-order check in physical units.
     #[serde(default)]
     kkt: dmocc::ocp::kkt_check::PhysicalKkt,
+    /// Solved in the redundant transcription.
+    #[serde(default)]
+    redundant: bool,
 }
 
 /// One [`IterationRecord`].
@@ -154,6 +157,7 @@ impl WireSolution {
             quality: sol.quality.clone(),
             scale_check: sol.scale_check.clone(),
             kkt: sol.kkt.clone(),
+            redundant: sol.transcription == dmocc::ocp::solve::TranscriptionKind::Redundant,
         }
     }
 
@@ -213,6 +217,11 @@ impl WireSolution {
             quality: self.quality,
             scale_check: self.scale_check,
             kkt: self.kkt,
+            transcription: if self.redundant {
+                dmocc::ocp::solve::TranscriptionKind::Redundant
+            } else {
+                dmocc::ocp::solve::TranscriptionKind::Reduced
+            },
         })
     }
 }

@@ -153,7 +153,11 @@ pub enum Forcing {
 }
 
 /// B_n with DF(u_n) = P(q_n) B_n (identity for joint torques).
-fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcing) -> DMatrix<f64> {
+pub(crate) fn forcing_map(
+    system: &MultibodySystem,
+    node: &NodalKinematics,
+    forcing: Forcing,
+) -> DMatrix<f64> {
     let d = system.dofs();
     match forcing {
         Forcing::JointTorques => DMatrix::identity(d, d),
@@ -167,6 +171,15 @@ fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcin
     }
 }
 
+/// The interval force F_k = tau_k - C (u_{k+1} - u_k)/dt (C the joint dampers).
+pub(crate) fn interval_force(system: &MultibodySystem, it: &Iterate, k: usize) -> DVector<f64> {
+    let damping = system.springs().map(|s| &s.damping);
+    DVector::from_fn(system.dofs(), |i, _| {
+        let du = it.u[k + 1][i] - it.u[k][i];
+        it.tau[k][i] - damping.map_or(0.0, |c| c[i]) * du / it.dt
+    })
+}
+
 /// Energies E_n and cumulative work W_n along the trajectory.
 ///
 /// The interval forces F_n = tau_n - C (u_{n+1} - u_n)/dt act at node n as the impulse
@@ -178,7 +191,7 @@ fn forcing_map(system: &MultibodySystem, node: &NodalKinematics, forcing: Forcin
 /// an impulse is taken with the node's velocity: (u_{n+1} - u_{n-1})/(2 dt) inside,
 /// (u_1 - u_0)/dt and (u_N - u_{N-1})/dt at the ends. A mode F_n = (-1)^n c that the
 /// equations of motion do not see does no work.
-fn energy_and_work(
+pub(crate) fn energy_and_work(
     problem: &OptimalControlProblem,
     it: &Iterate,
     forcing: Forcing,
@@ -186,13 +199,7 @@ fn energy_and_work(
     let system = &problem.system;
     let dynamics = ReducedDynamics::new(system);
     let (n, d, dt) = (it.intervals(), problem.dofs(), it.dt);
-    let damping = system.springs().map(|s| s.damping.clone());
-    let force = |k: usize| -> DVector<f64> {
-        DVector::from_fn(d, |i, _| {
-            let du = it.u[k + 1][i] - it.u[k][i];
-            it.tau[k][i] - damping.as_ref().map_or(0.0, |c| c[i]) * du / dt
-        })
-    };
+    let force = |k: usize| interval_force(system, it, k);
     let maps: Vec<DMatrix<f64>> = it
         .nodes
         .iter()

@@ -91,6 +91,9 @@ pub struct OcpSolution {
     pub scale_check: ScaleCheck,
     /// The first-order (KKT) residuals in physical units with the solution's own scales.
     pub kkt: super::kkt_check::PhysicalKkt,
+    /// The transcription that produced the solution (how its controls act: see
+    /// [`OcpSolution::momenta`]).
+    pub transcription: TranscriptionKind,
 }
 
 /// What a multi-start found.
@@ -436,6 +439,7 @@ fn solve_once(
             ..ScaleCheck::default()
         },
         kkt,
+        transcription: kind,
         criterion: problem.criterion.name(),
         status,
         objective,

@@ -201,6 +201,7 @@ pub fn solve_muscle_driven_with(
             scale_check: Default::default(),
             // The physical KKT check covers the torque-driven transcriptions only.
             kkt: Default::default(),
+            transcription: kind,
         },
         state,
         midpoints,
