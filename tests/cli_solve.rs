@@ -200,7 +200,7 @@ fn ctrl_c_stops_cleanly_and_writes_the_iterate() {
     std::fs::write(
         &file,
         finger(&[
-            ("intervals = 50", "intervals = 200"),
+            ("intervals = 50", "intervals = 800"),
             ("starts = 8", "starts = 1"),
             ("name = \"min_effort\"", "name = \"min_jerk\""),
         ]),
@@ -244,7 +244,7 @@ fn ctrl_c_stops_cleanly_and_writes_the_iterate() {
         f.status, f.iterations, f.objective
     );
     assert_eq!(f.status, "User_Requested_Stop");
-    assert_eq!(f.n, 200);
+    assert_eq!(f.n, 800);
     assert!(f.iterations >= 1);
     assert_complete(&f);
     assert!(out.join("trajectory.csv").exists());

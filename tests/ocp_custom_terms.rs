@@ -15,7 +15,7 @@ use dmocc::ocp::custom::{
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::solve::{SolveOptions, TranscriptionKind};
-use dmocc::ocp::variables::{HessianPattern, Var};
+use dmocc::ocp::variables::{HessianSink, Layout, Var};
 use dmocc::ocp::{Criterion, OptimalControlProblem, Transcription};
 use std::sync::Arc;
 
@@ -316,6 +316,23 @@ fn derivative_checker_finds_no_error_with_custom_terms() {
     }
 }
 
+/// The distinct (row, column) entries (lower triangle) a Hessian contribution touches.
+struct Pattern<'a> {
+    layout: &'a Layout,
+    entries: Vec<(usize, usize)>,
+}
+
+impl HessianSink for Pattern<'_> {
+    fn add(&mut self, a: Var, b: Var, _value: f64) {
+        if let (Some(i), Some(j)) = (self.layout.index(a), self.layout.index(b)) {
+            let key = (i.max(j), i.min(j));
+            if !self.entries.contains(&key) {
+                self.entries.push(key);
+            }
+        }
+    }
+}
+
 #[test]
 fn a_node_term_adds_only_its_nodes_blocks_to_the_hessian_pattern() {
     let p = full_problem(10, true);
@@ -339,7 +356,10 @@ fn a_node_term_adds_only_its_nodes_blocks_to_the_hessian_pattern() {
             .unwrap()
     };
     // Tracking reads u_n: entries (u_n, u_n) only, 3 per node (d = 2 lower triangle).
-    let mut pattern = HessianPattern::new(&layout);
+    let mut pattern = Pattern {
+        layout: &layout,
+        entries: Vec::new(),
+    };
     CustomCost::sum(Tracking(BodyPoint::new(
         &p.system,
         1,
@@ -355,7 +375,10 @@ fn a_node_term_adds_only_its_nodes_blocks_to_the_hessian_pattern() {
         );
     }
     // Effort reads tau_n: entries (tau_n, tau_n) only.
-    let mut pattern = HessianPattern::new(&layout);
+    let mut pattern = Pattern {
+        layout: &layout,
+        entries: Vec::new(),
+    };
     CustomCost::sum(Effort).hessian(&ctx, &it, &mut pattern);
     assert_eq!(pattern.entries.len(), 3 * 10);
     for &(r, c) in &pattern.entries {
