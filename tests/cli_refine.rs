@@ -42,3 +42,21 @@ fn compare_refines_every_criterion_and_records_the_grids() {
         assert!(change < 1e-2 || levels.len() > 6, "{criterion}: {change:e}");
     }
 }
+
+/// A relative change that is not positive is a bad command line (exit 2), refused before
+/// anything is solved.
+#[test]
+fn a_bad_refine_tolerance_is_refused_before_solving() {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/two_link_arm.toml");
+    for tol in ["0", "-1e-3", "nan", "inf"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_dmocc"))
+            .args(["compare", scenario.to_str().unwrap(), "--quiet"])
+            .arg(format!("--refine={tol}"))
+            .args(["--out", "/nonexistent/never-written"])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--refine {tol}: {stderr}");
+        assert!(stderr.contains("--refine"), "{stderr}");
+    }
+}

@@ -34,6 +34,12 @@ pub struct CompareArgs {
 
 /// Runs `dmocc compare`.
 pub fn run(a: CompareArgs) -> u8 {
+    if let Some(tol) = a.refine {
+        if !(tol.is_finite() && tol > 0.0) {
+            eprintln!("error: --refine {tol}: give a positive relative change, e.g. 1e-3");
+            return exit::USAGE;
+        }
+    }
     let base = match load(&a.scenario, None, &a.overrides) {
         Ok(s) => s,
         Err(e) => {
