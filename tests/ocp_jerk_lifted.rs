@@ -48,8 +48,7 @@ fn lifted_jerk_has_exact_derivatives() {
 
 /// The lifted and the direct formulation at N = 50 reach the same objective (the direct
 /// one from the plain reduced transcription, the lifted one through `solve_from`), and the
-/// lifted one also converges at tol = 1e-10 (the direct one reaches max_iter at 1e-12;
-/// the lifted one with its shipped variable scaling does not succeed at 1e-12 either).
+/// lifted one also converges at tol = 1e-12 (the direct one reaches max_iter there).
 #[test]
 fn lifted_jerk_has_the_direct_optimum_and_converges_at_tight_tolerance() {
     let p = index_finger_problem("min_jerk", 50).unwrap();
@@ -73,10 +72,10 @@ fn lifted_jerk_has_the_direct_optimum_and_converges_at_tight_tolerance() {
     assert!((lifted.objective - jd).abs() < 1e-8 * jd);
     assert!(lifted.iterations < d.iterations);
     let mut tight = settings.clone();
-    tight.tol = 1e-10;
+    tight.tol = 1e-12;
     let t = solve_from(&p, &guess, &tight, &mut |_| true).unwrap();
     println!(
-        "tol 1e-10: {} J = {:.12e} in {} iterations",
+        "tol 1e-12: {} J = {:.12e} in {} iterations",
         t.status, t.objective, t.iterations
     );
     assert_eq!(t.status, Status::Succeeded);

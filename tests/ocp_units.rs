@@ -84,33 +84,51 @@ fn max_angle_difference(a: &OcpSolution, b: &OcpSolution) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Mass, length and time exponents of each criterion: min_effort = dt sum tau^2 scales as
+/// M^2 L^4 T^-3, min_torque_change = dt sum |dtau/dt|^2 as M^2 L^4 T^-5,
+/// min_kinetic_energy = dt sum pi^T Mr^-1 pi / 2 as M L^2 T^-1 and min_jerk =
+/// dt sum |j|^2 (solved in the lifted form) as L^2 T^-5.
+const CRITERIA: [(&str, [i32; 3]); 4] = [
+    ("min_effort", [2, 4, -3]),
+    ("min_torque_change", [2, 4, -5]),
+    ("min_kinetic_energy", [1, 2, -1]),
+    ("min_jerk", [0, 2, -5]),
+];
+
 #[test]
 fn the_same_arm_in_other_units_sizes_and_masses_is_the_same_solve() {
     let g = -9.81;
-    let si = solved(&arm(1.0, 1.0, 1.0, g, "min_effort"), None);
-    assert_eq!(si.status, Status::Succeeded);
-    // (length, mass, time) factors of each variant, gravity in its units.
-    let variants = [
-        ("mm-g-ms", 1e3, 1e3, 1e3),
-        ("1000x heavier", 1.0, 1e3, 1.0),
-        ("10x larger", 10.0, 1.0, 10f64.sqrt()),
-    ];
-    for (name, l, m, t) in variants {
-        let sol = solved(&arm(l, m, t, g * l / (t * t), "min_effort"), None);
-        assert_eq!(sol.status, Status::Succeeded, "{name}");
-        let du = max_angle_difference(&si, &sol);
-        let predicted = si.objective * m * m * l.powi(4) / t.powi(3);
-        let ratio = sol.objective / predicted;
-        println!("{name}: motion differs by {du:.2e} rad, J / predicted = {ratio:.15}");
-        assert!(du < 1e-6, "{name}: {du:e} rad");
-        assert!(sol.kkt.passed, "{name}: {:?}", sol.kkt);
-        assert!((ratio - 1.0).abs() < 1e-8, "{name}: ratio {ratio}");
-        assert!(
-            (sol.iterations as i64 - si.iterations as i64).abs() <= 2,
-            "{name}: {} iterations against {}",
-            sol.iterations,
-            si.iterations
-        );
+    for (criterion, [em, el, et]) in CRITERIA {
+        let si = solved(&arm(1.0, 1.0, 1.0, g, criterion), None);
+        assert_eq!(si.status, Status::Succeeded, "{criterion}");
+        // (length, mass, time) factors of each variant, gravity in its units.
+        let variants = [
+            ("mm-g-ms", 1e3, 1e3, 1e3),
+            ("1000x heavier", 1.0, 1e3, 1.0),
+            ("10x larger", 10.0, 1.0, 10f64.sqrt()),
+        ];
+        for (name, l, m, t) in variants {
+            let sol = solved(&arm(l, m, t, g * l / (t * t), criterion), None);
+            assert_eq!(sol.status, Status::Succeeded, "{criterion}, {name}");
+            let du = max_angle_difference(&si, &sol);
+            let predicted = si.objective * m.powi(em) * l.powi(el) * t.powi(et);
+            let ratio = sol.objective / predicted;
+            println!(
+                "{criterion}, {name}: motion differs by {du:.2e} rad, J / predicted = {ratio:.15}"
+            );
+            assert!(du < 1e-6, "{criterion}, {name}: {du:e} rad");
+            assert!(sol.kkt.passed, "{criterion}, {name}: {:?}", sol.kkt);
+            assert!(
+                (ratio - 1.0).abs() < 1e-8,
+                "{criterion}, {name}: ratio {ratio}"
+            );
+            assert!(
+                (sol.iterations as i64 - si.iterations as i64).abs() <= 2,
+                "{criterion}, {name}: {} iterations against {}",
+                sol.iterations,
+                si.iterations
+            );
+        }
     }
 }
 
@@ -219,5 +237,68 @@ fn a_premature_success_is_caught_in_physical_units() {
             .warnings
             .iter()
             .any(|w| w.contains("not a first-order point")));
+    }
+}
+
+/// Largest |a_i - b_i| relative to the largest |a_i|.
+fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let top = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / top
+}
+
+/// min_jerk's lifted NLP (`dmocc::ocp::lifted_jerk`, extra variables k_s for the third
+/// differences) is the same scaled NLP in mm-g-ms, 1000x heavier and 10x larger: the
+/// scaled start, objective, gradient, rows and Jacobian agree to rounding, so Ipopt takes
+/// the same steps in every unit system (a scale such as dt^(-5/2) for k would not be).
+#[test]
+fn the_lifted_jerk_nlp_is_the_same_scaled_nlp_in_every_unit_system() {
+    use dmocc::ipopt::{Problem, Scaled};
+    use dmocc::ocp::initial_guess::default_guess;
+    use dmocc::ocp::lifted_jerk::LiftedJerk;
+    let scaled_at_start = |text: &str| {
+        let s = scenario::parse(text, "arm.toml").unwrap();
+        let guess = default_guess(&s.problem);
+        let lifted = LiftedJerk::new(s.problem.clone(), &guess).unwrap();
+        let d = lifted.variable_scaling();
+        let mut nlp = Scaled::with_variables(lifted, d);
+        let n = nlp.num_variables();
+        let mut x = vec![0.0; n];
+        nlp.initial_point(&mut x);
+        let f = nlp.objective(&x, true).unwrap();
+        let mut grad = vec![0.0; n];
+        assert!(nlp.objective_gradient(&x, false, &mut grad));
+        let mut g = vec![0.0; nlp.num_constraints()];
+        assert!(nlp.constraints(&x, false, &mut g));
+        let mut jac = vec![0.0; nlp.jacobian_structure().len()];
+        assert!(nlp.jacobian_values(&x, false, &mut jac));
+        (x, f, grad, g, jac)
+    };
+    let g0 = -9.81;
+    let si = scaled_at_start(&arm(1.0, 1.0, 1.0, g0, "min_jerk"));
+    for (name, l, m, t) in [
+        ("mm-g-ms", 1e3, 1e3, 1e3),
+        ("1000x heavier", 1.0, 1e3, 1.0),
+        ("10x larger", 10.0, 1.0, 10f64.sqrt()),
+    ] {
+        let other = scaled_at_start(&arm(l, m, t, g0 * l / (t * t), "min_jerk"));
+        let gaps = [
+            relative_gap(&si.0, &other.0),
+            (si.1 - other.1).abs() / si.1.abs(),
+            relative_gap(&si.2, &other.2),
+            relative_gap(&si.3, &other.3),
+            relative_gap(&si.4, &other.4),
+        ];
+        println!(
+            "{name}: scaled x0, f, grad f, g, jac g differ by {:?}",
+            gaps.map(|v| format!("{v:.1e}"))
+        );
+        for (what, gap) in ["x0", "f", "grad f", "g", "jac g"].iter().zip(gaps) {
+            assert!(gap < 1e-9, "{name}: scaled {what} differs by {gap:e}");
+        }
     }
 }

@@ -414,11 +414,9 @@ impl Problem for LiftedJerk {
         let mut rows = inner.constraints.unwrap_or_else(|| vec![1.0; self.m_inner]);
         let target = self.inner.scaling_factors().target;
         rows.resize(self.num_constraints(), target);
-        // k_s ~ dt^3 j_s is tiny and its objective curvature 2 w / dt^5 huge: Ipopt works
-        // with dt^(-5/2) k_s, whose curvature is O(w), so that the KKT matrix stays balanced
-        // on fine grids.
+        // k_s ~ dt^3 j_s is tiny: Ipopt works with k_s / k_rms (see `k_scale`).
         let mut variables = inner.variables.unwrap_or_else(|| vec![1.0; self.nx_inner]);
-        variables.resize(self.num_variables(), self.dt.powf(-2.5));
+        variables.resize(self.num_variables(), self.k_scale());
         Some(Scaling {
             objective: self.objective_scale,
             variables: Some(variables),
@@ -429,11 +427,29 @@ impl Problem for LiftedJerk {
 
 impl LiftedJerk {
     /// The variable factors of the scaled solve: the transcription's (torques by
-    /// 1/tau_ref) and dt^(-5/2) for the lifted differences.
+    /// 1/tau_ref) and 1/k_rms for the lifted differences (see `k_scale`).
     pub fn variable_scaling(&self) -> Vec<f64> {
         let mut d = self.inner.variable_scaling();
-        d.resize(self.num_variables(), self.dt.powf(-2.5));
+        d.resize(self.num_variables(), self.k_scale());
         d
+    }
+
+    /// The lifted variables' factor d_k = 1 / k_rms, with k_rms the root mean square of
+    /// the start's third differences (every component of every lifted term): the scaled
+    /// k are O(1) at the start, as the joint angles (radians) are. It is a magnitude of
+    /// the problem itself, so the same physical problem in other units or sizes is the
+    /// same scaled NLP (k scales as a length, d_k as its inverse). A start without motion
+    /// (k_rms = 0) falls back to the third difference L (dt/T)^3 of a movement over the
+    /// system's size L.
+    fn k_scale(&self) -> f64 {
+        let k0 = &self.start[self.nx_inner..];
+        let rms = (k0.iter().map(|v| v * v).sum::<f64>() / k0.len().max(1) as f64).sqrt();
+        if rms.is_finite() && rms > 0.0 {
+            return 1.0 / rms;
+        }
+        let factors = self.inner.scaling_factors();
+        let steps = self.dt / self.inner.problem().duration;
+        1.0 / (factors.reference_length * steps.powi(3))
     }
 
     fn dofs(&self) -> usize {
