@@ -174,52 +174,38 @@ fn non_finite_numbers_round_trip_through_solution_files() {
     SolutionFile::parse(&old, "old.json").unwrap();
 }
 
-#[test]
-#[ignore = "stiffness = 1e300 is now refused before Ipopt (its reference torque is outside the representable scale range), so this input no longer reaches an evaluation error; the non-finite round trip is covered by non_finite_numbers_round_trip_through_solution_files"]
-fn every_writer_reads_back_after_an_evaluation_error() {
-    // A spring of 1e300 N m/rad: the constraints overflow to inf at the first
-    // evaluation, so the files hold non-finite numbers.
-    let dir = fresh("writers");
-    let text = finger(&[(
-        "bounds_deg = [-45.0, 45.0]",
-        "bounds_deg = [-45.0, 45.0]\nstiffness = 1e300",
-    )]);
-    std::fs::write(dir.join("s.toml"), &text).unwrap();
-    let o = run_in(
-        &dir,
-        &[
-            "solve",
-            "s.toml",
-            "--intervals",
-            "10",
-            "--starts",
-            "1",
-            "--quiet",
-            "--out",
-            "o",
-            "--write-guess",
-        ],
-    );
-    assert_eq!(code(&o), Some(8), "{}", err(&o));
+/// The torques of a solution file replaced by 1e200 N m (finite, inside the file's bounds
+/// of +-1e250 N m): a warm start from it overflows min_effort's dt sum tau^2 to inf at the
+/// first evaluation.
+fn with_huge_torques(path: &std::path::Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    for row in v["tau"].as_array_mut().unwrap() {
+        for t in row.as_array_mut().unwrap() {
+            *t = json!(1e200);
+        }
+    }
+    std::fs::write(path, v.to_string()).unwrap();
+}
+
+/// Every file of `dir` (a solve's output folder) that dmocc wrote reads back: the JSON
+/// files (null only where documented: the objective of a failed start, and the report
+/// options a model does not set) and trajectory.csv
+/// (rows of numbers of the header's width). Returns the non-finite numbers the JSON holds.
+fn every_file_reads_back(dir: &std::path::Path) -> usize {
     let mut non_finite = 0;
     for name in ["solution.json", "guess.json"] {
-        let path = dir.join("o").join(name);
+        let path = dir.join(name);
         let text = std::fs::read_to_string(&path).unwrap();
-        // null only where documented: the objective of a start that failed.
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        let mut objectives = v["starts"]["objectives"].clone();
-        if let Some(a) = objectives.as_array_mut() {
-            a.clear();
-        }
         let mut rest = v.clone();
-        rest["starts"]["objectives"] = objectives;
+        rest["starts"]["objectives"] = json!([]);
+        rest["report"] = json!({});
         assert!(!rest.to_string().contains("null"), "{name} holds null");
         non_finite += text.matches("\"inf\"").count() + text.matches("\"NaN\"").count();
         SolutionFile::read(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
-    assert!(non_finite > 0, "the test needs non-finite numbers");
-    // trajectory.csv: a header and rows of numbers, each of the header's width.
-    let csv = std::fs::read_to_string(dir.join("o/trajectory.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
     let width = lines.next().unwrap().split(',').count();
     for line in lines {
@@ -230,11 +216,22 @@ fn every_writer_reads_back_after_an_evaluation_error() {
                 .unwrap_or_else(|_| panic!("`{v}` in {line}"));
         }
     }
-    // The solution warm-starts a new solve: refused as non-finite (exit 1) or used; never
-    // a read error about the file's format.
-    let o = run_in(
-        &dir,
-        &[
+    non_finite
+}
+
+/// An evaluation error (Invalid_Number_Detected, exit 8) writes non-finite numbers, and
+/// every writer's file reads back: solve's solution.json, guess.json and trajectory.csv,
+/// a warm start from the failed solution, and a sweep's summary.csv and point folders.
+#[test]
+fn every_writer_reads_back_after_an_evaluation_error() {
+    let dir = fresh("writers");
+    let text = finger(&[(
+        "torque_bounds = [-1.0, 1.0]",
+        "torque_bounds = [-1e250, 1e250]",
+    )]);
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    let solve = |out: &str, warm: &str| {
+        let mut args = vec![
             "solve",
             "s.toml",
             "--intervals",
@@ -242,35 +239,70 @@ fn every_writer_reads_back_after_an_evaluation_error() {
             "--starts",
             "1",
             "--quiet",
+            "--criterion",
+            "min_effort",
             "--out",
-            "o2",
-            "--warm-start",
-            "o/solution.json",
-        ],
+            out,
+            "--write-guess",
+        ];
+        if !warm.is_empty() {
+            args.extend(["--warm-start", warm]);
+        }
+        run_in(&dir, &args)
+    };
+    let o = solve("o0", "");
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+    with_huge_torques(&dir.join("o0/solution.json"));
+    let o = solve("o", "o0/solution.json");
+    assert_eq!(code(&o), Some(8), "{}", err(&o));
+    assert!(err(&o).contains("non-finite"), "{}", err(&o));
+    let solution = SolutionFile::read(&dir.join("o/solution.json")).unwrap();
+    assert_eq!(solution.status, "Invalid_Number_Detected");
+    assert!(
+        every_file_reads_back(&dir.join("o")) > 0,
+        "the test needs non-finite numbers"
     );
+    // The failed solution warm-starts a new solve: refused as non-finite or used; never a
+    // read error about the file's format.
+    let o = solve("o2", "o/solution.json");
     assert!(!err(&o).contains("invalid type"), "{}", err(&o));
-    // A sweep's summary.csv and its point scenario.toml read back.
-    let o = run_in(
-        &dir,
-        &[
-            "sweep",
-            "s.toml",
-            "--vary",
-            "joints[0].stiffness=1e300,2e300",
-            "--vary",
-            "N=10",
-            "--quiet",
-            "--out",
-            "sw",
-        ],
-    );
+    assert!(code(&o).is_some(), "{}", err(&o));
+    // A sweep (one start per point) whose new point warm-starts from the nearest solved
+    // point, whose torques overflow: its row and folder are written with the evaluation error and read back.
+    let sweep = |values: &str| {
+        run_in(
+            &dir,
+            &[
+                "sweep",
+                "s.toml",
+                "--vary",
+                values,
+                "--vary",
+                "N=10",
+                "--vary",
+                "solver.starts=1",
+                "--criterion",
+                "min_effort",
+                "--quiet",
+                "--out",
+                "sw",
+            ],
+        )
+    };
+    let o = sweep("T=1.0,1.2");
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+    for entry in std::fs::read_dir(dir.join("sw/points")).unwrap() {
+        with_huge_torques(&entry.unwrap().path().join("solution.json"));
+    }
+    let o = sweep("T=1.0,1.1,1.2");
     assert!(code(&o).is_some(), "{}", err(&o));
     let summary = std::fs::read_to_string(dir.join("sw/summary.csv")).unwrap();
     let rows: Vec<&str> = summary.lines().skip(1).collect();
-    assert_eq!(rows.len(), 2, "{summary}");
-    for row in &rows {
-        assert!(row.contains("Invalid_Number_Detected"), "{row}");
-    }
+    assert_eq!(rows.len(), 3, "{summary}");
+    assert!(
+        rows.iter().any(|r| r.contains("Invalid_Number_Detected")),
+        "{summary}"
+    );
     for entry in std::fs::read_dir(dir.join("sw/points")).unwrap() {
         let p = entry.unwrap().path();
         dmocc::scenario::load(&p.join("scenario.toml")).unwrap();
