@@ -47,11 +47,10 @@ fn compare(scenario: &str) {
             let folder = e.unwrap().path();
             let p = folder.join("solution.json");
             p.exists().then(|| {
-                // The report names each solution by its folder, the compared criterion's
-                // name (a muscle-driven sum's file holds the formula, e.g.
-                // `1*min_jerk+10*min_excitation` in `min_jerk+10min_excitation/`).
-                let mut f = SolutionFile::read(&p).unwrap();
-                f.criterion = folder.file_name().unwrap().to_string_lossy().to_string();
+                // Each file names its criterion as its folder and the report do (a
+                // muscle-driven sum too: `min_jerk+10min_excitation`).
+                let f = SolutionFile::read(&p).unwrap();
+                assert_eq!(f.criterion, folder.file_name().unwrap().to_string_lossy());
                 f
             })
         })

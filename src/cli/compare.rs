@@ -18,8 +18,10 @@ pub struct CompareArgs {
     /// Output folder (default out/<scenario name>): DIR/<criterion>/solution.json, ...
     #[arg(long)]
     out: Option<PathBuf>,
-    /// The criteria to compare (default the paper's four).
-    #[arg(long, value_delimiter = ',', value_parser = super::criterion_arg)]
+    /// The criteria to compare (default the paper's four; on a muscle-driven scenario also
+    /// its muscle criteria: min_excitation, min_activation, min_jerk+10min_excitation,
+    /// min_kinetic_energy+1e-4min_excitation).
+    #[arg(long, value_delimiter = ',', value_parser = compared_criterion_arg)]
     criteria: Option<Vec<String>>,
     /// Refine every criterion's solution as `dmocc solve --refine` does (grids of 2N, 4N,
     /// ... until the objective changes by less than REL_TOL and the quality is clean);
@@ -30,6 +32,21 @@ pub struct CompareArgs {
     overrides: Overrides,
     #[command(flatten)]
     jobs: JobsArgs,
+}
+
+/// A name `--criteria` takes: a criterion of dmocc's (as `--criterion`), or one of the
+/// muscle-driven comparison's criteria ([`super::muscles::COMPARED`]).
+fn compared_criterion_arg(s: &str) -> Result<String, String> {
+    if super::muscles::COMPARED.iter().any(|c| c.0 == s) {
+        return Ok(s.to_string());
+    }
+    super::criterion_arg(s).map_err(|e| {
+        let muscles: Vec<&str> = super::muscles::COMPARED.iter().map(|c| c.0).collect();
+        format!(
+            "{e} (or, on a muscle-driven scenario, {})",
+            muscles.join(", ")
+        )
+    })
 }
 
 /// Runs `dmocc compare`.
@@ -47,14 +64,29 @@ pub fn run(a: CompareArgs) -> u8 {
             return exit::INPUT;
         }
     };
+    let muscle_names: Vec<&str> = super::muscles::COMPARED.iter().map(|c| c.0).collect();
     if let Some(p) = &base.muscles {
         let dir = a
             .out
             .clone()
             .unwrap_or_else(|| super::default_out(&base.name));
-        let (files, worst) = super::muscles::compare(&base, p, &dir, a.overrides.quiet);
+        let chosen = a.criteria.as_deref();
+        let (files, worst) = super::muscles::compare(&base, p, &dir, chosen, a.overrides.quiet);
         let worst = finish_comparison(&base, &dir, &files, &[], worst);
         return worst.max(super::muscles::write_figures(&dir, &files));
+    }
+    if let Some(m) = a
+        .criteria
+        .iter()
+        .flatten()
+        .find(|c| muscle_names.contains(&c.as_str()))
+    {
+        eprintln!(
+            "error: --criteria {m}: a muscle criterion, and {} has no [muscles] table; use one of {}",
+            a.scenario.display(),
+            dmocc::ocp::criteria::CRITERION_NAMES.join(", ")
+        );
+        return exit::USAGE;
     }
     let mut skipped: Vec<(String, String)> = Vec::new();
     let names: Vec<String> = match a.criteria.clone() {

@@ -87,8 +87,10 @@ pub fn solve_and_write(
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
         .map_err(|e| e.to_string())?;
-    let file =
+    let mut file =
         SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res).with_muscles(p, &sol);
+    // The name the folder, the summary line and the report use.
+    file.criterion = label.to_string();
     file.write(&dir.join("solution.json"))
         .map_err(|e| e.to_string())?;
     write_trajectory_csv(&dir.join("trajectory.csv"), s, &sol.solution.trajectory)
@@ -220,17 +222,28 @@ pub fn check(s: &Scenario, p: &MuscleDrivenProblem) {
 }
 
 /// `dmocc compare` on a muscle-driven scenario: the torque-driven criteria on the skeleton
-/// (with the scenario's torque bounds) and the muscle criteria of [`COMPARED`].
+/// (with the scenario's torque bounds) and the muscle criteria of [`COMPARED`], or those of
+/// them `chosen` names.
 pub fn compare(
     s: &Scenario,
     p: &MuscleDrivenProblem,
     dir: &Path,
+    chosen: Option<&[String]>,
     quiet: bool,
 ) -> (Vec<SolutionFile>, u8) {
     install_interrupt_handler();
     let mut files = Vec::new();
     let mut worst = exit::SUCCESS;
-    for name in dmocc::ocp::PAPER_CRITERIA {
+    let wanted = |name: &str| chosen.is_none_or(|c| c.iter().any(|x| x == name));
+    let torque_driven: Vec<&str> = match chosen {
+        Some(c) => c
+            .iter()
+            .map(String::as_str)
+            .filter(|n| !COMPARED.iter().any(|m| m.0 == *n))
+            .collect(),
+        None => dmocc::ocp::PAPER_CRITERIA.to_vec(),
+    };
+    for name in torque_driven {
         let mut t = s.clone();
         match with_criterion(s, name) {
             Ok(c) => t.problem.criterion = c,
@@ -265,12 +278,14 @@ pub fn compare(
         }
     }
     for (name, torque, quantity, weight) in COMPARED {
+        if !wanted(name) {
+            continue;
+        }
         let q = with_muscle_criterion(p, torque, quantity, weight);
         match solve_and_write(s, &q, &dir.join(name), name, quiet) {
-            Ok((sol, mut f)) => {
+            Ok((sol, f)) => {
                 summary(name, &sol);
                 worst = worst.max(status_code(sol.solution.status));
-                f.criterion = name.to_string();
                 files.push(f);
             }
             Err(e) => {
