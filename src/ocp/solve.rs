@@ -318,7 +318,6 @@ fn physical_check(
     run: &Run,
     solution: &Iterate,
 ) -> Result<(f64, super::kkt_check::PhysicalKkt), SolveError> {
-    use super::kkt_check::physical_kkt;
     let (Some(x), Some(mult)) = (&run.x, &run.multipliers) else {
         return Ok((1.0, Default::default()));
     };
@@ -327,31 +326,41 @@ fn physical_check(
             let nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), solution)?;
             let scales = nlp.inner().scaling_factors().clone();
             let d = nlp.variable_scaling();
-            let mut s = ipopt::Scaled::with_variables(nlp, d);
-            let (f, r, d) = s.factors();
-            let (r, d) = (r.to_vec(), d.to_vec());
-            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+            (
+                scales,
+                kkt_in(ipopt::Scaled::with_variables(nlp, d), x, mult),
+            )
         }
         TranscriptionKind::Reduced => {
             let nlp = Transcription::new(problem.clone(), solution)?;
             let scales = nlp.scaling_factors().clone();
             let d = nlp.variable_scaling();
-            let mut s = ipopt::Scaled::with_variables(nlp, d);
-            let (f, r, d) = s.factors();
-            let (r, d) = (r.to_vec(), d.to_vec());
-            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+            (
+                scales,
+                kkt_in(ipopt::Scaled::with_variables(nlp, d), x, mult),
+            )
         }
         TranscriptionKind::Redundant => {
             let scales = Transcription::new(problem.clone(), solution)?
                 .scaling_factors()
                 .clone();
-            let mut s = ipopt::Scaled::new(RedundantTranscription::new(problem.clone(), solution)?);
-            let (f, r, d) = s.factors();
-            let (r, d) = (r.to_vec(), d.to_vec());
-            (scales, physical_kkt(&mut s.inner, (f, &r, &d), x, mult))
+            let nlp = RedundantTranscription::new(problem.clone(), solution)?;
+            (scales, kkt_in(ipopt::Scaled::new(nlp), x, mult))
         }
     };
     Ok((scale_ratio(start_scales, &scales), kkt.unwrap_or_default()))
+}
+
+/// The physical KKT residuals of (x, mult) in the unscaled problem inside `s`, measured
+/// with the factors of `s`.
+fn kkt_in<P: ipopt::Problem>(
+    mut s: ipopt::Scaled<P>,
+    x: &[f64],
+    mult: &super::kkt_check::Multipliers,
+) -> Option<super::kkt_check::PhysicalKkt> {
+    let (f, r, d) = s.factors();
+    let (r, d) = (r.to_vec(), d.to_vec());
+    super::kkt_check::physical_kkt(&mut s.inner, (f, &r, &d), x, mult)
 }
 
 /// One Ipopt solve from `start`, with the scales of `start`.
