@@ -556,3 +556,67 @@ fn bad_custom_terms_are_refused_with_a_message() {
     let e = p.solve(&options).unwrap_err().to_string();
     assert!(e.contains("custom:effort"), "{e}");
 }
+
+/// g = c (y, z) of a body point: the planar position in units of 1/c metres.
+#[derive(Debug)]
+struct ScaledPosition(BodyPoint, f64);
+
+impl NodeConstraint for ScaledPosition {
+    fn name(&self) -> String {
+        "hand in other units".into()
+    }
+    fn rows(&self) -> usize {
+        2
+    }
+    fn eval<D: Real>(&self, v: &NodeValues<'_, D>, out: &mut [D]) {
+        let x = v.point(&self.0);
+        out[0] = x[1] * self.1;
+        out[1] = x[2] * self.1;
+    }
+}
+
+/// A custom row is scaled by its own sensitivity at the start: the via-point constraint in
+/// metres and in micrometres is the same scaled NLP (rows and Jacobian equal to rounding)
+/// and the same solve (status, iterations, objective).
+#[test]
+fn a_custom_constraint_in_other_units_is_the_same_scaled_row() {
+    let (_, hand) = arm();
+    let via = [0.15, 0.45];
+    let problem = |c: f64| {
+        reach(None)
+            .custom_constraint(CustomConstraint::equal_at_time(
+                ScaledPosition(hand.clone(), c),
+                0.3,
+                vec![c * via[0], c * via[1]],
+            ))
+            .build()
+            .unwrap()
+    };
+    let scaled_rows = |p: &OptimalControlProblem| {
+        let t = Transcription::new(p.clone(), &default_guess(p)).unwrap();
+        let d = t.variable_scaling();
+        let mut s = Scaled::with_variables(t, d);
+        let mut x = vec![0.0; s.num_variables()];
+        s.initial_point(&mut x);
+        let mut g = vec![0.0; s.num_constraints()];
+        assert!(s.constraints(&x, true, &mut g));
+        let mut jac = vec![0.0; s.jacobian_structure().len()];
+        assert!(s.jacobian_values(&x, false, &mut jac));
+        (g, jac)
+    };
+    let (metres, micrometres) = (problem(1.0), problem(1e6));
+    let (ga, ja) = scaled_rows(&metres);
+    let (gb, jb) = scaled_rows(&micrometres);
+    let (dg, dj) = (relative(&ga, &gb), relative(&ja, &jb));
+    println!("scaled rows differ by {dg:.1e}, scaled Jacobian by {dj:.1e}");
+    assert!(dg < 1e-12 && dj < 1e-12, "{dg:e} {dj:e}");
+    let a = metres.solve(&SolveOptions::default()).unwrap();
+    let b = micrometres.solve(&SolveOptions::default()).unwrap();
+    println!(
+        "metres: {} J = {:.12e} in {}; micrometres: {} J = {:.12e} in {}",
+        a.status, a.objective, a.iterations, b.status, b.objective, b.iterations
+    );
+    assert_eq!((a.status, b.status), (Status::Succeeded, Status::Succeeded));
+    assert_eq!(a.iterations, b.iterations);
+    assert!((a.objective - b.objective).abs() < 1e-12 * a.objective);
+}

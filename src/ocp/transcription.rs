@@ -16,7 +16,8 @@
 //! 7. the per-step bounds on the rotation of every rotating body b,
 //!    tr(R_b(q_n)^T R_b(q_{n+1})) >= 1 + 2 cos Delta (module [`super::rotation_steps`]).
 //! 8. the user-defined constraints lower <= g(values at node n) <= upper
-//!    ([`super::custom`], derivatives by automatic differentiation; unscaled rows).
+//!    ([`super::custom`], derivatives by automatic differentiation; each row scaled by its
+//!    own sensitivity at the start).
 //!
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
@@ -125,6 +126,9 @@ pub struct Transcription {
     /// The joint coordinates each body's orientation depends on.
     body_dofs: Vec<Vec<usize>>,
     custom_rows: Vec<super::custom::CustomRows>,
+    /// Factor of each custom row (from the first custom row on), see
+    /// [`Transcription::custom_row_scales`].
+    custom_scales: Vec<f64>,
     rotational: Vec<bool>,
     constraint_count: usize,
     jacobian_structure: Vec<(usize, usize)>,
@@ -272,6 +276,7 @@ impl Transcription {
             rotation_rows,
             body_dofs,
             custom_rows,
+            custom_scales: Vec::new(),
             rotational: super::quality::rotational_dofs(&problem.system),
             scaling: ScalingFactors {
                 objective: 1.0,
@@ -313,6 +318,7 @@ impl Transcription {
         t.hessian_index = pattern.index;
         t.hessian_sequence = pattern.sequence;
         t.scaling = t.automatic_scaling(start);
+        t.custom_scales = t.custom_row_scales(start);
         t.check_scales()?;
         Ok(t)
     }
@@ -511,6 +517,35 @@ impl Transcription {
         units
     }
 
+    /// The factor of each custom row: 1 / max_j |dg_r/dx_j (x_0)| s_j, with s_j the natural
+    /// unit of variable j (1 rad, L, tau_ref, tau_ref / L), i.e. the row's largest change
+    /// for a unit change of one variable at the start; 1 where the row does not move.
+    /// A magnitude of the row itself, so a constraint written in other units (metres or
+    /// micrometres) is the same scaled row.
+    fn custom_row_scales(&self, start: &Iterate) -> Vec<f64> {
+        let (Some(first), Some(last)) = (self.custom_rows.first(), self.custom_rows.last()) else {
+            return Vec::new();
+        };
+        let base = first.first_row;
+        let units =
+            self.variable_units(self.scaling.reference_torque, self.scaling.reference_length);
+        let mut top = vec![0.0f64; last.first_row + last.count - base];
+        super::custom::emit_jacobian(&self.problem, &self.custom_rows, start, &mut |r, var, v| {
+            if let Some(j) = self.layout.index(var) {
+                top[r - base] = top[r - base].max(v.abs() * units[j]);
+            }
+        });
+        top.iter()
+            .map(|&t| {
+                if t.is_finite() && t > 0.0 {
+                    1.0 / t
+                } else {
+                    1.0
+                }
+            })
+            .collect()
+    }
+
     fn automatic_scaling(&self, start: &Iterate) -> ScalingFactors {
         let length = self.reference_length(start);
         let tau_ref = self.reference_torque(start, length);
@@ -683,8 +718,8 @@ impl Transcription {
         if !self.use_scaling {
             return 1.0;
         }
-        if self.custom_rows.first().is_some_and(|c| row >= c.first_row) {
-            return 1.0;
+        if let Some(c) = self.custom_rows.first().filter(|c| row >= c.first_row) {
+            return self.custom_scales[row - c.first_row];
         }
         if self.step_rows.first().is_some_and(|p| row >= p.row)
             || self.rotation_rows.first().is_some_and(|p| row >= p.row)
