@@ -19,6 +19,7 @@ mod jobs_worker;
 mod muscles;
 mod output;
 mod paths;
+mod peer_nlp;
 mod plot;
 mod progress;
 mod refine;

@@ -24,6 +24,11 @@ pub struct SolveArgs {
     /// DIR/guess.json, in the solution file format with status `initial_guess`.
     #[arg(long)]
     write_guess: bool,
+    /// Also write the scaled NLP as Ipopt is handed it at the start (factors, bounds,
+    /// x_0, f(x_0), g(x_0), options) as DIR/nlp_start.json, for the CasADi peer
+    /// (benches/peer).
+    #[arg(long)]
+    write_nlp: bool,
     /// Re-solve on grids of 2N, 4N, ... from the interpolated solution until the objective
     /// changes by less than this relative amount and the quality section is clean (at most
     /// N = 1600); writes the finest solution with the sequence of grids.
@@ -71,6 +76,15 @@ pub fn run(a: SolveArgs) -> u8 {
             .clone()
             .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
         if let Err((code, e)) = write_guess(&dir, &s, guess) {
+            eprintln!("error: {e}");
+            return code;
+        }
+    }
+    if a.write_nlp {
+        let guess = start
+            .clone()
+            .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
+        if let Err((code, e)) = super::peer_nlp::write_nlp(&dir, &s, &guess) {
             eprintln!("error: {e}");
             return code;
         }

@@ -1,0 +1,132 @@
+//! `dmocc solve --write-nlp`: the scaled NLP that Ipopt is handed at the start, written as
+//! DIR/nlp_start.json for the CasADi peer (`benches/peer`), which checks its own problem
+//! against it row by row.
+//!
+//! The NLP is the one [`dmocc::ocp::solve`] builds for the reduced transcription (the
+//! lifted form for a rest-node jerk term), wrapped by [`dmocc::ipopt::Scaled`]: variables
+//! x~ = d x, objective s_f J(x), rows s_r g_r(x). The file holds the factors (s_f, s_r, d),
+//! the transcription's [`dmocc::ocp::ScalingFactors`], the scaled start x~_0, the scaled
+//! bounds, f~(x~_0), g~(x~_0), the number of Jacobian and Hessian nonzeros, the row groups
+//! and the Ipopt options of the solve. A bound that is infinite is written as null.
+use super::exit;
+use dmocc::ipopt::{self, Problem};
+use dmocc::ocp::{Iterate, Transcription};
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// Writes DIR/nlp_start.json for the scenario's problem from `guess`.
+pub fn write_nlp(
+    dir: &Path,
+    s: &dmocc::scenario::Scenario,
+    guess: &Iterate,
+) -> Result<(), (u8, String)> {
+    let fail = |e: dmocc::ocp::ProblemError| {
+        (exit::INPUT, super::output::problem_error(s, &e.to_string()))
+    };
+    let problem = s.problem.clone();
+    let lifted = !dmocc::ocp::lifted_jerk::split_rest_jerk(&problem.criterion)
+        .0
+        .is_empty();
+    let plain = Transcription::new(problem.clone(), guess).map_err(fail)?;
+    let groups: Vec<Value> = plain
+        .row_groups()
+        .iter()
+        .map(|(first, count, kind)| json!([first, count, kind]))
+        .collect();
+    let scales = plain.scaling_factors().clone();
+    let mut value = if lifted {
+        let nlp = dmocc::ocp::lifted_jerk::LiftedJerk::new(problem, guess).map_err(fail)?;
+        let d = nlp.variable_scaling();
+        dump(&mut ipopt::Scaled::with_variables(nlp, d))
+    } else {
+        let d = plain.variable_scaling();
+        dump(&mut ipopt::Scaled::with_variables(plain, d))
+    };
+    let settings = dmocc::ocp::solve::prescaled_settings(&s.options.settings);
+    value["lifted_jerk"] = json!(lifted);
+    value["row_groups"] = json!(groups);
+    value["scaling"] = json!({
+        "objective": scales.objective,
+        "dynamics": scales.dynamics,
+        "target": scales.target,
+        "reference_torque": scales.reference_torque,
+        "reference_length": scales.reference_length,
+    });
+    value["ipopt_options"] = options(&settings);
+    let text = serde_json::to_string(&value).map_err(|e| (exit::OTHER, e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot create: {e}", dir.display()),
+        )
+    })?;
+    let path = dir.join("nlp_start.json");
+    std::fs::write(&path, text).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot write: {e}", path.display()),
+        )
+    })
+}
+
+/// The scaled problem at its start: sizes, factors, bounds, x~_0, f~(x~_0), g~(x~_0).
+fn dump<P: Problem>(nlp: &mut ipopt::Scaled<P>) -> Value {
+    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+    let (mut x_l, mut x_u) = (vec![0.0; n], vec![0.0; n]);
+    nlp.variable_bounds(&mut x_l, &mut x_u);
+    let (mut g_l, mut g_u) = (vec![0.0; m], vec![0.0; m]);
+    nlp.constraint_bounds(&mut g_l, &mut g_u);
+    let mut x0 = vec![0.0; n];
+    nlp.initial_point(&mut x0);
+    let f0 = nlp.objective(&x0, true);
+    let mut g0 = vec![0.0; m];
+    let g_ok = nlp.constraints(&x0, false, &mut g0);
+    let (s_f, s_r, d) = nlp.factors();
+    json!({
+        "variables": n,
+        "constraints": m,
+        "jacobian_nonzeros": nlp.jacobian_structure().len(),
+        "hessian_nonzeros": nlp.hessian_structure().len(),
+        "objective_factor": s_f,
+        "row_factors": s_r,
+        "variable_factors": d,
+        "x0": x0,
+        "x_lower": finite(&x_l),
+        "x_upper": finite(&x_u),
+        "g_lower": finite(&g_l),
+        "g_upper": finite(&g_u),
+        "f0": f0,
+        "g0": if g_ok { json!(g0) } else { Value::Null },
+    })
+}
+
+/// The values with every non-finite one as null.
+fn finite(v: &[f64]) -> Vec<Option<f64>> {
+    v.iter().map(|x| x.is_finite().then_some(*x)).collect()
+}
+
+/// The Ipopt options the settings set, as \[name, value\] pairs in the order they are set.
+fn options(s: &ipopt::Settings) -> Value {
+    let mut out = vec![json!(["tol", s.tol]), json!(["max_iter", s.max_iter])];
+    if let Some(v) = s.acceptable_tol {
+        out.push(json!(["acceptable_tol", v]));
+    }
+    if let Some(v) = &s.linear_solver {
+        out.push(json!(["linear_solver", v]));
+    }
+    if let Some(v) = s.mu_strategy {
+        out.push(json!(["mu_strategy", v.as_str()]));
+    }
+    if let Some(v) = s.bound_relax_factor {
+        out.push(json!(["bound_relax_factor", v]));
+    }
+    for (k, v) in &s.options {
+        let v = match v {
+            ipopt::OptionValue::Str(x) => json!(x),
+            ipopt::OptionValue::Num(x) => json!(x),
+            ipopt::OptionValue::Int(x) => json!(x),
+        };
+        out.push(json!([k, v]));
+    }
+    Value::Array(out)
+}
