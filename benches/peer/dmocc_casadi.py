@@ -1,221 +1,281 @@
 #!/usr/bin/env python3
-"""The index-finger DMOCC problem of docs/index_finger.md in CasADi.
+"""dmocc's discrete problem for any scenario tree, in CasADi SX, solved by CasADi's Ipopt.
 
-The same discrete problem as dmocc builds (spec sections 1-3): director coordinates
-q = F(u) in R^36 (absolute nodal reparametrisation of the planar finger), the midpoint
-discrete Lagrangian, the reduced forced discrete Euler-Lagrange equations at n = 1..N-1,
-the boundary momenta pi_0 = 0 and pi_N = 0, the fingertip target (y and z rows only) and
-one of the four criteria (min_effort, min_torque_change, min_kinetic_energy, min_jerk with
-the spec's rest nodes). Derivatives come from CasADi's symbolic AD (SX, exact Hessian of
-the Lagrangian); the solver is CasADi's bundled Ipopt.
+    dmocc_casadi.py SCENARIO.toml CRITERION DIR [--json]
 
-Same as dmocc (src/ocp/solve.rs, src/ocp/transcription.rs):
-- variables u_1..u_N then tau_0..tau_{N-1} (u_0 = 0 fixed), rows DEL, pi_0, pi_N, target;
-- options tol 1e-8, constr_viol_tol 1e-12, bound_relax_factor 0, mu_strategy adaptive,
-  bound_push 1e-8, bound_frac 1e-8, max_iter 3000;
-- dmocc's user scaling, replicated by multiplying the objective and the rows by the same
-  factors (nlp_scaling_method none here): the objective by
-  1/max(|J(x0)|, max_i |dJ/dx_i(x0)| s_i) (s_i = 1 rad for angles, tau_ref for torques),
-  the DEL and momentum rows by 1/(dt tau_ref), tau_ref the largest static gravity torque
-  at u_0, the target rows by 1/|target|;
-- the starting point: a guess.json written by `dmocc solve ... --write-guess`.
+DIR holds what `dmocc solve SCENARIO --criterion CRITERION --starts 1 --write-guess
+--write-nlp --out DIR` writes: guess.json (the start: u_0 is read from it) and
+nlp_start.json (the scaled NLP as dmocc hands it to Ipopt: the factors s_f, s_r, d, the
+scaled start x~_0 = d x_0, bounds, f~(x~_0), g~(x~_0) and the Ipopt options).
 
-Usage: dmocc_casadi.py GUESS.json CRITERION [--json]
-Prints the objective (unscaled), Ipopt's status and iterations, the solve time (the
-solver call only, not the graph construction) and the build time.
+The model (peer_model.py) is built from the scenario file alone; the NLP is dmocc's reduced
+transcription (src/ocp/transcription.rs, src/mechanics/equations_of_motion.rs,
+src/ocp/rotation_steps.rs, src/ocp/criteria/, src/ocp/lifted_jerk.rs), variable by variable
+and row by row:
+- variables u_1..u_N, then tau_0..tau_{N-1} (d each), then for min_jerk the lifted third
+  differences k_s, s = -2..N-1 (3 each);
+- rows: the reduced DEL at n = 1..N-1,
+    P_n^T [-M (q_{n+1} - 2 q_n + q_{n-1})/dt - dt grad V]
+    - dt/2 K ((u_{n-1} + 2 u_n + u_{n+1})/2 - 2 u_r) - C (u_{n+1} - u_{n-1})/2
+    + dt/2 (tau_{n-1} + tau_n) = 0,
+  the left momentum at t_0 and the right momentum at t_N equal to the given ones,
+    pi_0 = P_0^T [M (q_1 - q_0)/dt + dt/2 grad V] + dt/2 K ((u_0 + u_1)/2 - u_r)
+           + C (u_1 - u_0)/2 - dt/2 tau_0,
+    pi_N = P_N^T [M (q_N - q_{N-1})/dt - dt/2 grad V] - dt/2 K ((u_{N-1} + u_N)/2 - u_r)
+           - C (u_N - u_{N-1})/2 + dt/2 tau_{N-1},
+  the target points' moving components x(u_N) - x_target, the per-step bounds
+  -Delta <= u_{n+1,i} - u_{n,i} <= Delta (n = 0..N-1, every rotational coordinate), the
+  body-rotation rows sum_i d_i^b(q_n) . d_i^b(q_{n+1}) >= 1 + 2 cos Delta (n = 0..N-1,
+  every rotating body), then for min_jerk k_s - sum_m c_{sm} x(u_m) = 0 (the integer
+  stencil (-1, 3, -3, 1) with the rest nodes merged in);
+- criteria: min_effort dt sum |tau_n|^2; min_torque_change 1/2 dt sum |(tau_{n+1} -
+  tau_n)/dt|^2; min_kinetic_energy 1/2 dt sum_{n=0..N} pi_n^T (P^T M P)^{-1} pi_n (pi_0 the
+  left, pi_n the right transform); min_jerk sum_s |k_s|^2 / dt^5 (its value reported from
+  the positions, dt sum_s |sum_m c_{sm} x_m / dt^3|^2, as dmocc reports it);
+- the scaled NLP in x~ = d x: s_f J(x), s_r g(x), bounds d x_L, d x_U, s_r g_L, s_r g_U,
+  with (s_f, s_r, d) read from nlp_start.json (dmocc's automatic scaling from the start);
+  Ipopt's options are dmocc's (nlp_scaling_method none: the problem is handed scaled).
+
+Before solving it checks that the problem is dmocc's: the sizes, every bound, f~(x~_0)
+(relative) and every g~_r(x~_0) (absolute, on the scaled rows) against nlp_start.json.
+Prints one JSON line with --json.
 """
 import json
 import math
+import os
 import sys
 import time
 
 import casadi as ca
 import numpy as np
 
-RHO = 1100.0
-G = 9.81
-LENGTHS = [0.0466, 0.0272, 0.0184]
-RADII = [0.0100, 0.0090, 0.0080]
-TARGET = [0.0, 0.049, 0.04]
-JOINT_BOUNDS_DEG = [(-45.0, 45.0), (0.0, 100.0), (0.0, 70.0)]
-TORQUE_BOUND = 1.0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peer_model import Model  # noqa: E402
+
 CRITERIA = ["min_effort", "min_torque_change", "min_kinetic_energy", "min_jerk"]
 
 
-def bodies():
-    """(mass, centre of mass along e_y from the proximal joint, E1, E2, E3) per body."""
+def stencils(n):
+    """The rest-node jerk stencils with dt = 1: (node, coefficient) per s = -2..N-1."""
     out = []
-    for k, (l, r) in enumerate(zip(LENGTHS, RADII)):
-        if k < 2:  # solid cylinder along d2
-            m = RHO * math.pi * r * r * l
-            out.append((m, l / 2, m * r * r / 4, m * l * l / 12, m * r * r / 4))
-        else:  # solid cone, base at the DIP joint, apex = fingertip
-            m = RHO * math.pi * r * r * l / 3
-            out.append((m, l / 4, 3 * m * r * r / 20, 3 * m * l * l / 80, 3 * m * r * r / 20))
+    for start in range(-2, n):
+        s = []
+        for k, c in enumerate((-1.0, 3.0, -3.0, 1.0)):
+            m = min(max(start + k, 0), n)
+            for e in s:
+                if e[0] == m:
+                    e[1] += c
+                    break
+            else:
+                s.append([m, c])
+        out.append([(m, c) for m, c in s if c != 0.0])
     return out
 
 
-BODIES = bodies()
-MASS_DIAG = np.concatenate(
-    [np.array([m] * 3 + [e1] * 3 + [e2] * 3 + [e3] * 3) for (m, _, e1, e2, e3) in BODIES]
-)
-GRAD_V = np.zeros(36)
-for _k, (_m, *_rest) in enumerate(BODIES):
-    GRAD_V[12 * _k + 2] = _m * G
+class Nlp:
+    """The physical NLP of a model and criterion as CasADi expressions of x (unscaled)."""
+
+    def __init__(self, model, criterion, u0):
+        self.model = md = model
+        n, d = md.intervals, md.dofs
+        self.dt = dt = md.duration / n
+        lifted = criterion == "min_jerk"
+        n_k = 3 * (n + 2) if lifted else 0
+        self.nx = d * n + d * n + n_k
+        self.x = x = ca.SX.sym("x", self.nx)
+        U = [ca.DM(u0)] + [x[d * k:d * (k + 1)] for k in range(n)]
+        T = [x[d * n + d * k:d * n + d * (k + 1)] for k in range(n)]
+        uf = ca.SX.sym("uf", d)
+        qf = md.configuration([uf[i] for i in range(d)])
+        F = ca.Function("F", [uf], [qf, ca.jacobian(qf, uf)])
+        Q, P = [], []
+        for un in U:
+            q, p = F(un)
+            Q.append(q)
+            P.append(p)
+        M = ca.DM(md.mass_diagonal())
+        gv = ca.DM(md.potential_gradient())
+        K, C, ur = ca.DM(md.stiffness), ca.DM(md.damping), ca.DM(md.rest)
+        springs = any(md.stiffness) or any(md.damping)
+
+        def left(k):  # pi_k^- (left momentum), k <= N-1
+            e = ca.mtimes(P[k].T, M * (Q[k + 1] - Q[k]) / dt + dt / 2 * gv) - dt / 2 * T[k]
+            if springs:
+                e += dt / 2 * K * ((U[k] + U[k + 1]) / 2 - ur) + C * (U[k + 1] - U[k]) / 2
+            return e
+
+        def right(k):  # pi_k^+ (right momentum), k >= 1
+            e = ca.mtimes(P[k].T, M * (Q[k] - Q[k - 1]) / dt - dt / 2 * gv) + dt / 2 * T[k - 1]
+            if springs:
+                e += -dt / 2 * K * ((U[k - 1] + U[k]) / 2 - ur) - C * (U[k] - U[k - 1]) / 2
+            return e
+
+        rows, lo, hi = [], [], []
+
+        def add(expr, lower, upper):
+            rows.append(expr)
+            size = expr.shape[0]
+            lo.extend([lower] * size if np.isscalar(lower) else list(lower))
+            hi.extend([upper] * size if np.isscalar(upper) else list(upper))
+
+        for k in range(1, n):
+            e = ca.mtimes(P[k].T, -M * (Q[k + 1] - 2 * Q[k] + Q[k - 1]) / dt - dt * gv)
+            e += dt / 2 * (T[k - 1] + T[k])
+            if springs:
+                e += -dt / 2 * K * ((U[k - 1] + 2 * U[k] + U[k + 1]) / 2 - 2 * ur)
+                e += -C * (U[k + 1] - U[k - 1]) / 2
+            add(e, 0.0, 0.0)
+        if md.momenta[0] is not None:
+            add(left(0) - ca.DM(md.momenta[0]), 0.0, 0.0)
+        if md.momenta[1] is not None:
+            add(right(n) - ca.DM(md.momenta[1]), 0.0, 0.0)
+        for body, point, position in md.targets:
+            xn = md.point(Q[n], body, point)
+            for c in range(3):
+                if ca.depends_on(xn[c], x):
+                    add(xn[c] - position[c], 0.0, 0.0)
+        if md.max_step is not None:
+            rot = [i for i in range(d) if md.rotational[i]]
+            for k in range(n):
+                for i in rot:
+                    add(U[k + 1][i] - U[k][i], -md.max_step, md.max_step)
+            bound = 1.0 + 2.0 * math.cos(md.max_step)
+            bodies = md.rotating_bodies()
+            for k in range(n):
+                for b in bodies:
+                    s = slice(12 * b + 3, 12 * b + 12)
+                    add(ca.dot(Q[k][s], Q[k + 1][s]), bound, math.inf)
+        if criterion == "min_effort":
+            J = dt * sum(ca.sumsqr(t) for t in T)
+            report = J
+        elif criterion == "min_torque_change":
+            J = 0.5 / dt * sum(ca.sumsqr(T[k + 1] - T[k]) for k in range(n - 1))
+            report = J
+        elif criterion == "min_kinetic_energy":
+            J = 0
+            for k in range(n + 1):
+                pi = left(0) if k == 0 else right(k)
+                mr = ca.mtimes(P[k].T, ca.mtimes(ca.diag(M), P[k]))
+                J += ca.dot(pi, ca.solve(mr, pi))
+            J = 0.5 * dt * J
+            report = J
+        elif criterion == "min_jerk":
+            if md.jerk_point is None:
+                raise SystemExit("peer: min_jerk needs a target or criterion.jerk_body")
+            body, point = md.jerk_point
+            X = [md.point(q, body, point) for q in Q]
+            ks = x[2 * d * n:]
+            report = 0
+            for s, st in enumerate(stencils(n)):
+                d3 = sum(c * X[m] for m, c in st)
+                add(ks[3 * s:3 * s + 3] - d3, 0.0, 0.0)
+                report += ca.sumsqr(d3 / dt**3)
+            report = dt * report
+            J = ca.sumsqr(ks) / dt**5
+        else:
+            raise SystemExit(f"peer: unknown criterion {criterion}")
+        self.J, self.report = J, report
+        self.g = ca.vertcat(*rows)
+        self.g_lower, self.g_upper = np.array(lo), np.array(hi)
+        jl = [b[0] for b in md.joint_bounds] * n
+        ju = [b[1] for b in md.joint_bounds] * n
+        tl = [b[0] for b in md.torque_bounds] * n
+        tu = [b[1] for b in md.torque_bounds] * n
+        self.x_lower = np.array(jl + tl + [-math.inf] * n_k)
+        self.x_upper = np.array(ju + tu + [math.inf] * n_k)
 
 
-def rot_x(t):
-    """R_x(t): maps e_y to (0, cos t, sin t)."""
-    c, s = ca.cos(t), ca.sin(t)
-    return ca.vertcat(
-        ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c)
+def as_array(values, sign):
+    """A bound list with null for an infinite bound."""
+    return np.array([sign * math.inf if v is None else v for v in values], dtype=float)
+
+
+def start_checks(nlp, dump, fg, x0):
+    """Sizes, bounds, f~(x~_0) and g~(x~_0) against dmocc's nlp_start.json."""
+    n, m = nlp.nx, nlp.g.shape[0]
+    if (n, m) != (dump["variables"], dump["constraints"]):
+        raise SystemExit(f"peer: {n} variables and {m} rows, dmocc has "
+                         f"{dump['variables']} and {dump['constraints']}")
+    d = np.array(dump["variable_factors"])
+    sr = np.array(dump["row_factors"])
+
+    def gap(a, b):
+        same = (a == b) | (np.isinf(a) & np.isinf(b) & (np.sign(a) == np.sign(b)))
+        with np.errstate(invalid="ignore"):
+            return float(np.max(np.where(same, 0.0, np.abs(a - b)), initial=0.0))
+
+    bounds = max(
+        gap(nlp.x_lower * d, as_array(dump["x_lower"], -1)),
+        gap(nlp.x_upper * d, as_array(dump["x_upper"], 1)),
+        gap(nlp.g_lower * sr, as_array(dump["g_lower"], -1)),
+        gap(nlp.g_upper * sr, as_array(dump["g_upper"], 1)),
     )
-
-
-def configuration(u):
-    """q = F(u) (36) and the fingertip x_tip(u) (3)."""
-    q = []
-    origin = ca.DM.zeros(3)
-    angle = 0
-    tip = None
-    for k, (_m, c, *_e) in enumerate(BODIES):
-        angle = angle + u[k]
-        r = rot_x(angle)
-        phi = origin + r[:, 1] * c
-        q += [phi, r[:, 0], r[:, 1], r[:, 2]]
-        origin = origin + r[:, 1] * LENGTHS[k]
-        tip = origin
-    return ca.vertcat(*q), tip
-
-
-def build(n_intervals, criterion, u0_guess, tau_guess):
-    """The scaled NLP, its bounds and the starting point."""
-    dt = 1.0 / n_intervals
-    d = 3
-    us = ca.SX.sym("u", d, n_intervals)  # u_1..u_N
-    ts = ca.SX.sym("tau", d, n_intervals)  # tau_0..tau_{N-1}
-    U = [ca.DM.zeros(d)] + [us[:, k] for k in range(n_intervals)]
-    T = [ts[:, k] for k in range(n_intervals)]
-    # F and P = DF per node through one CasADi Function (evaluated symbolically per node).
-    uf = ca.SX.sym("uf", d)
-    qf, tipf = configuration(uf)
-    F = ca.Function("F", [uf], [qf, ca.jacobian(qf, uf), tipf])
-    Q, P, X = [], [], []
-    for un in U:
-        q, p, x = F(un)
-        Q.append(q)
-        P.append(p)
-        X.append(x)
-    M = ca.DM(MASS_DIAG)
-    gv = ca.DM(GRAD_V)
-
-    def d1(qa, qb):  # D1 L_d(qa, qb)
-        return -M * (qb - qa) / dt - dt / 2 * gv
-
-    def d2(qa, qb):  # D2 L_d(qa, qb)
-        return M * (qb - qa) / dt - dt / 2 * gv
-
-    N = n_intervals
-    pi = [P[0].T @ (-d1(Q[0], Q[1])) - dt / 2 * T[0]]
-    pi += [P[k].T @ d2(Q[k - 1], Q[k]) + dt / 2 * T[k - 1] for k in range(1, N + 1)]
-    dels = [
-        P[k].T @ (d2(Q[k - 1], Q[k]) + d1(Q[k], Q[k + 1])) + dt / 2 * (T[k - 1] + T[k])
-        for k in range(1, N)
-    ]
-    if criterion == "min_effort":
-        J = dt * sum(ca.dot(t, t) for t in T)
-    elif criterion == "min_torque_change":
-        J = 0.5 * dt * sum(ca.sumsqr((T[k + 1] - T[k]) / dt) for k in range(N - 1))
-    elif criterion == "min_kinetic_energy":
-        J = 0
-        for k in range(N + 1):
-            mr = P[k].T @ ca.diag(M) @ P[k]
-            J += ca.dot(pi[k], ca.solve(mr, pi[k]))
-        J = 0.5 * dt * J
-    elif criterion == "min_jerk":
-        xs = [X[0], X[0]] + X + [X[N], X[N]]  # x_{-2}..x_{N+2}
-        J = 0
-        for i in range(N + 2):  # n = -2..N-1
-            j = (xs[i + 3] - 3 * xs[i + 2] + 3 * xs[i + 1] - xs[i]) / dt**3
-            J += ca.sumsqr(j)
-        J = dt * J
-    else:
-        raise SystemExit(f"unknown criterion {criterion}")
-
-    x = ca.vertcat(ca.vec(us), ca.vec(ts))  # u_1, u_2, ..., then tau_0, ...
-    x0 = np.concatenate([np.asarray(u0_guess[1:]).ravel(), np.asarray(tau_guess).ravel()])
-    n_u = d * N
-    # dmocc's automatic scaling (src/ocp/transcription.rs automatic_scaling).
-    tau_ref = float(np.max(np.abs(np.asarray(P[0]).T @ GRAD_V)))  # P[0] is numeric (u_0 = 0)
-    jfun = ca.Function("J", [x], [J, ca.gradient(J, x)])
-    j0, g0 = jfun(x0)
-    j0 = float(j0)
+    f0, g0 = fg(x0)
+    f0 = float(f0)
     g0 = np.asarray(g0).ravel()
-    sens = np.max(np.abs(g0) * np.where(np.arange(len(x0)) >= n_u, tau_ref, 1.0))
-    f_ref = max(abs(j0), sens)
-    obj_scale = 1.0 / f_ref if math.isfinite(f_ref) and f_ref > 1e-300 else 1.0
-    dyn_scale = 1.0 / (dt * tau_ref)
-    target_scale = 1.0 / max(np.linalg.norm(TARGET), 1e-2)
-    rows = dels + [pi[0], pi[N]]
-    g = ca.vertcat(
-        dyn_scale * ca.vertcat(*rows),
-        target_scale * (X[N][1:3] - ca.DM(TARGET[1:3])),
-    )
-    lo = [math.radians(a) for a, _ in JOINT_BOUNDS_DEG]
-    hi = [math.radians(b) for _, b in JOINT_BOUNDS_DEG]
-    lbx = np.concatenate([np.tile(lo, N), -TORQUE_BOUND * np.ones(d * N)])
-    ubx = np.concatenate([np.tile(hi, N), TORQUE_BOUND * np.ones(d * N)])
-    nlp = {"x": x, "f": obj_scale * J, "g": g}
-    return nlp, x0, lbx, ubx, obj_scale
-
-
-def solve(guess_path, criterion):
-    """Builds and solves; returns a dict of results."""
-    with open(guess_path) as f:
-        guess = json.load(f)
-    n = int(guess["N"])
-    t0 = time.perf_counter()
-    nlp, x0, lbx, ubx, obj_scale = build(n, criterion, guess["u"], guess["tau"])
-    opts = {
-        "ipopt.tol": 1e-8,
-        "ipopt.constr_viol_tol": 1e-12,
-        "ipopt.bound_relax_factor": 0.0,
-        "ipopt.mu_strategy": "adaptive",
-        "ipopt.bound_push": 1e-8,
-        "ipopt.bound_frac": 1e-8,
-        "ipopt.max_iter": 3000,
-        "ipopt.nlp_scaling_method": "none",
-        "ipopt.print_level": 0,
-        "ipopt.sb": "yes",
-        "print_time": False,
+    gd = np.array(dump["g0"])
+    return {
+        "bounds_gap": bounds,
+        "f0_rel": abs(f0 - dump["f0"]) / max(abs(dump["f0"]), 1e-300),
+        "g0_gap": float(np.max(np.abs(g0 - gd), initial=0.0)),
+        "g0_rel": float(np.max(np.abs(g0 - gd) / np.maximum(1.0, np.abs(gd)), initial=0.0)),
     }
-    solver = ca.nlpsol("solver", "ipopt", nlp, opts)
+
+
+def solve(scenario, criterion, folder):
+    """Builds, checks and solves; returns a dict of results."""
+    with open(os.path.join(folder, "guess.json")) as f:
+        guess = json.load(f)
+    with open(os.path.join(folder, "nlp_start.json")) as f:
+        dump = json.load(f)
+    t0 = time.perf_counter()
+    model = Model(scenario)
+    if int(guess["N"]) != model.intervals:
+        model.intervals = int(guess["N"])
+    nlp = Nlp(model, criterion, guess["u"][0])
+    d = np.array(dump["variable_factors"])
+    sf = dump["objective_factor"]
+    sr = np.array(dump["row_factors"])
+    xs = ca.SX.sym("xs", nlp.nx)
+    x_of = ca.Function("x_of", [nlp.x], [nlp.J, nlp.g, nlp.report])
+    J, g, report = x_of(xs / ca.DM(d))
+    f = sf * J
+    gs = ca.DM(sr) * g
+    opts = {f"ipopt.{k}": v for k, v in dump["ipopt_options"]}
+    opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
+    solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
     build_seconds = time.perf_counter() - t0
+    x0 = np.array(dump["x0"])
+    checks = start_checks(nlp, dump, ca.Function("fg", [xs], [f, gs]), x0)
+    lbx, ubx = nlp.x_lower * d, nlp.x_upper * d
+    lbg, ubg = nlp.g_lower * sr, nlp.g_upper * sr
     t1 = time.perf_counter()
-    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
+    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     solve_seconds = time.perf_counter() - t1
     stats = solver.stats()
-    callbacks = sum(
-        v for k, v in stats.items() if k.startswith("t_wall_nlp_") and isinstance(v, float)
-    )
+    objective = float(ca.Function("r", [xs], [report])(sol["x"]))
     return {
+        "scenario": os.path.basename(scenario),
         "criterion": criterion,
-        "N": n,
+        "N": model.intervals,
         "status": stats.get("return_status"),
         "success": bool(stats.get("success")),
-        "objective": float(sol["f"]) / obj_scale,
+        "objective": objective,
         "iterations": int(stats.get("iter_count", -1)),
         "solve_seconds": solve_seconds,
-        "callback_seconds": callbacks,
         "build_seconds": build_seconds,
+        "variables": nlp.nx,
+        "constraints": int(nlp.g.shape[0]),
         "casadi": ca.__version__,
+        **checks,
     }
 
 
 def main():
-    if len(sys.argv) < 3:
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if len(args) != 3:
         raise SystemExit(__doc__)
-    r = solve(sys.argv[1], sys.argv[2])
+    r = solve(*args)
     if "--json" in sys.argv:
         print(json.dumps(r))
     else:
