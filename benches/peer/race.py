@@ -1,19 +1,25 @@
 #!/usr/bin/env python3
-"""dmocc against CasADi on the index finger, alternating, on the same machine.
+"""dmocc against CasADi on any scenario tree, alternating, on the same machine.
 
-    python3 benches/peer/race.py --n 50 100 [--criteria min_effort,min_jerk] [--repeat 1]
+    python3 benches/peer/race.py [--cases index_finger:50,100,200,400 two_link_arm five_finger_hand]
+                                 [--criteria min_effort,min_jerk] [--repeat 1]
 
-For each criterion and N: runs `target/release/dmocc solve scenarios/index_finger.toml
---criterion C --intervals N --starts 1 --write-guess --out DIR --quiet` (build it first with
-`cargo build --release`), reads DIR/solution.json (objective, iterations, solve_seconds)
-and DIR/guess.json (dmocc's starting trajectory), and runs the CasADi model
-(dmocc_casadi.py, in its own process) from the same guess; the order alternates from
-run to run. Prints a markdown table: both objectives and their relative difference, both
-iteration counts, both solve times (dmocc: solve_seconds, the IpoptSolve call; CasADi:
-the solver call, without the graph construction), the ratio dmocc/CasADi, and the
-whole-process wall times.
+A case is a scenario name in scenarios/ (or a path), optionally with grids after a colon
+(default: the file's N). For each case, N and criterion:
+1. `target/release/dmocc solve SCENARIO --criterion C [--intervals N] --starts 1
+   --write-guess --write-nlp --out DIR --quiet` writes the start (guess.json) and the
+   scaled NLP at the start (nlp_start.json; not timed);
+2. the timed runs alternate (the order flips from run to run): dmocc
+   (`dmocc solve ... --starts 1 --jobs 1 --out DIR/run --quiet`; its solve_seconds from
+   solution.json, the IpoptSolve calls with callbacks, and the process wall time), and the
+   CasADi model (dmocc_casadi.py in its own process: the solver call, the graph
+   construction with nlpsol as "build", and the process wall time).
+Build dmocc first with `cargo build --release`.
 
-The CasADi side lives in a virtual environment this script creates on first use
+The table proves that the two solve the same problem: the objectives at the optimum and
+their relative difference (target 1e-8), and at the start the largest difference of the
+scaled rows g~(x~_0) (target 1e-12) and of the scaled objective f~(x~_0), with every bound
+equal. The CasADi side lives in a virtual environment this script creates on first use
 (benches/peer/.venv: python3 -m venv, pip install casadi numpy).
 """
 import argparse
@@ -29,8 +35,8 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 VENV = os.path.join(HERE, ".venv")
 PY = os.path.join(VENV, "bin", "python")
 DMOCC = os.path.join(ROOT, "target", "release", "dmocc")
-SCENARIO = os.path.join(ROOT, "scenarios", "index_finger.toml")
 CRITERIA = ["min_effort", "min_torque_change", "min_kinetic_energy", "min_jerk"]
+CASES = ["index_finger:50,100,200,400", "two_link_arm", "five_finger_hand"]
 
 
 def ensure_venv():
@@ -43,86 +49,125 @@ def ensure_venv():
     subprocess.run([PY, "-m", "pip", "install", "-q", "casadi", "numpy"], check=True)
 
 
-def run_dmocc(criterion, n, out):
+def scenario_path(name):
+    """scenarios/NAME.toml, or the path itself."""
+    if os.path.exists(name):
+        return name
+    return os.path.join(ROOT, "scenarios", f"{name}.toml")
+
+
+def dmocc_args(scenario, criterion, n, out):
+    args = [DMOCC, "solve", scenario, "--criterion", criterion, "--starts", "1",
+            "--out", out, "--quiet"]
+    return args + (["--intervals", str(n)] if n else [])
+
+
+def prepare(scenario, criterion, n, out):
+    """Writes guess.json and nlp_start.json (untimed)."""
+    subprocess.run(dmocc_args(scenario, criterion, n, out) + ["--write-guess", "--write-nlp"],
+                   check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for f in ("guess.json", "nlp_start.json"):
+        if not os.path.exists(os.path.join(out, f)):
+            raise SystemExit(f"dmocc wrote no {f} for {scenario} {criterion} N={n}")
+
+
+def run_dmocc(scenario, criterion, n, out):
     """Runs dmocc; returns (solution dict, whole-process seconds)."""
+    run = os.path.join(out, "run")
     t0 = time.perf_counter()
-    subprocess.run(
-        [DMOCC, "solve", SCENARIO, "--criterion", criterion, "--intervals", str(n),
-         "--starts", "1", "--write-guess", "--out", out, "--quiet"],
-        check=False, stdout=subprocess.DEVNULL,
-    )
+    subprocess.run(dmocc_args(scenario, criterion, n, run) + ["--jobs", "1"],
+                   check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
-    with open(os.path.join(out, "solution.json")) as f:
+    with open(os.path.join(run, "solution.json")) as f:
         return json.load(f), wall
 
 
-def run_casadi(guess, criterion):
+def run_casadi(scenario, criterion, out):
     """Runs the CasADi model; returns (result dict, whole-process seconds)."""
     t0 = time.perf_counter()
-    r = subprocess.run(
-        [PY, os.path.join(HERE, "dmocc_casadi.py"), guess, criterion, "--json"],
-        check=True, capture_output=True, text=True,
-    )
+    r = subprocess.run([PY, os.path.join(HERE, "dmocc_casadi.py"), scenario, criterion, out,
+                        "--json"], check=False, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"CasADi failed on {scenario} {criterion}:\n{r.stderr}")
     return json.loads(r.stdout.strip().splitlines()[-1]), wall
+
+
+def race_cell(scenario, criterion, n, out, repeat, turn):
+    """The best of `repeat` alternating runs of both; returns (dmocc, casadi, turn)."""
+    prepare(scenario, criterion, n, out)
+    best_d = best_c = None
+    for _ in range(repeat):
+        if turn % 2 == 0:
+            d = run_dmocc(scenario, criterion, n, out)
+            c = run_casadi(scenario, criterion, out)
+        else:
+            c = run_casadi(scenario, criterion, out)
+            d = run_dmocc(scenario, criterion, n, out)
+        turn += 1
+        if best_d is None or d[0]["solve_seconds"] < best_d[0]["solve_seconds"]:
+            best_d = d
+        if best_c is None or c[0]["solve_seconds"] < best_c[0]["solve_seconds"]:
+            best_c = c
+    return best_d, best_c, turn
+
+
+def print_table(rows, repeat, version):
+    print(f"dmocc (Debian Ipopt 3.11.9, MUMPS) vs CasADi {version} (bundled Ipopt), "
+          f"{os.cpu_count()} cores, one start, best of {repeat} run(s) per cell\n")
+    print("| scenario | N | criterion | dmocc objective | CasADi objective | rel. diff "
+          "| start: g~ gap | start: f~ rel. | dmocc it | CasADi it | dmocc solve [s] "
+          "| CasADi solve [s] | ratio dmocc/CasADi | dmocc process [s] | CasADi process [s] "
+          "| CasADi build [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, n, criterion, (ds, dw), (cs, cw) in rows:
+        jd, jc = ds["objective"], cs["objective"]
+        rel = abs(jd - jc) / max(abs(jd), abs(jc), 1e-300)
+        flag = "" if rel <= 1e-8 else " (differ)"
+        status_d = "" if ds["status"] == "Solve_Succeeded" else f" [{ds['status']}]"
+        status_c = "" if cs["success"] else f" [{cs['status']}]"
+        resolves = ds.get("scale_check", {}).get("resolves", 0)
+        it_d = f"{ds['iterations']}" + (f" ({resolves} re-solve)" if resolves else "")
+        bounds = "" if cs["bounds_gap"] == 0.0 else f" (bounds {cs['bounds_gap']:.0e})"
+        print(f"| {name} | {n} | {criterion} | {jd:.10e}{status_d} | {jc:.10e}{status_c} "
+              f"| {rel:.1e}{flag} | {cs['g0_gap']:.1e}{bounds} | {cs['f0_rel']:.1e} "
+              f"| {it_d} | {cs['iterations']} | {ds['solve_seconds']:.3f} "
+              f"| {cs['solve_seconds']:.3f} | {ds['solve_seconds'] / cs['solve_seconds']:.2f} "
+              f"| {dw:.2f} | {cw:.2f} | {cs['build_seconds']:.2f} |")
+    print("\nSolve times: dmocc's solve_seconds (the IpoptSolve calls, callbacks included, "
+          "re-solves with the solution's scales added) and CasADi's solver call (graph "
+          "construction and nlpsol setup excluded: 'build'); process times are whole "
+          "subprocess wall times (dmocc: parsing, start, NLP set-up, solve, checks and "
+          "quality section, writing files; CasADi: Python start, imports, TOML, graph "
+          "construction, nlpsol, the start checks and the solve). start: g~ gap is the "
+          "largest |g~_r(x~_0)| difference over the scaled rows, f~ rel. that of the scaled "
+          "objective, against dmocc's nlp_start.json (every bound equal unless noted).")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, nargs="+", default=[50])
+    ap.add_argument("--cases", nargs="+", default=CASES)
     ap.add_argument("--criteria", default=",".join(CRITERIA))
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell (the best time is kept)")
     a = ap.parse_args()
     if not os.path.exists(DMOCC):
         raise SystemExit(f"{DMOCC} is missing: run `cargo build --release` first")
     ensure_venv()
-    rows = []
-    turn = 0
-    version = None
+    rows, turn, version = [], 0, None
     with tempfile.TemporaryDirectory() as tmp:
-        for criterion in a.criteria.split(","):
-            for n in a.n:
-                out = os.path.join(tmp, f"{criterion}_{n}")
-                best_d = best_c = None
-                for _ in range(a.repeat):
-                    # The guess must exist before CasADi runs: write it first when CasADi
-                    # goes first (dmocc writes the same guess every time).
-                    if turn % 2 == 1 and not os.path.exists(os.path.join(out, "guess.json")):
-                        run_dmocc(criterion, n, out)
-                    if turn % 2 == 0:
-                        d = run_dmocc(criterion, n, out)
-                        c = run_casadi(os.path.join(out, "guess.json"), criterion)
-                    else:
-                        c = run_casadi(os.path.join(out, "guess.json"), criterion)
-                        d = run_dmocc(criterion, n, out)
-                    turn += 1
-                    if best_d is None or d[0]["solve_seconds"] < best_d[0]["solve_seconds"]:
-                        best_d = d
-                    if best_c is None or c[0]["solve_seconds"] < best_c[0]["solve_seconds"]:
-                        best_c = c
-                version = best_c[0]["casadi"]
-                rows.append((criterion, n, best_d, best_c))
-                print(f"  {criterion} N={n} done", file=sys.stderr)
-    print(f"dmocc (Debian Ipopt 3.11.9, MUMPS) vs CasADi {version} (bundled Ipopt), "
-          f"{os.cpu_count()} cores, best of {a.repeat} run(s) per cell\n")
-    print("| criterion | N | dmocc objective | CasADi objective | rel. diff | dmocc it | CasADi it "
-          "| dmocc solve [s] | CasADi solve [s] | ratio dmocc/CasADi | dmocc process [s] "
-          "| CasADi process [s] | CasADi build [s] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for criterion, n, (ds, dw), (cs, cw) in rows:
-        jd, jc = ds["objective"], cs["objective"]
-        rel = abs(jd - jc) / max(abs(jd), abs(jc), 1e-300)
-        flag = "" if rel <= 1e-6 else " (differ)"
-        status_d = "" if ds["status"] == "Solve_Succeeded" else f" [{ds['status']}]"
-        status_c = "" if cs["success"] else f" [{cs['status']}]"
-        print(f"| {criterion} | {n} | {jd:.9e}{status_d} | {jc:.9e}{status_c} | {rel:.1e}{flag} "
-              f"| {ds['iterations']} | {cs['iterations']} | {ds['solve_seconds']:.3f} "
-              f"| {cs['solve_seconds']:.3f} | {ds['solve_seconds'] / cs['solve_seconds']:.2f} "
-              f"| {dw:.2f} | {cw:.2f} | {cs['build_seconds']:.2f} |")
-    print("\nSolve times: dmocc's solve_seconds (the IpoptSolve call, callbacks included) and "
-          "CasADi's solver call (graph construction and nlpsol setup excluded, reported as "
-          "'build'); process times are whole subprocess wall times (dmocc: parsing, guess, "
-          "solve, checks, writing files; CasADi: Python start, import, build and solve).")
+        for case in a.cases:
+            name, _, grids = case.partition(":")
+            grid = [int(v) for v in grids.split(",")] if grids else [None]
+            scenario = scenario_path(name)
+            for criterion in a.criteria.split(","):
+                for n in grid:
+                    out = os.path.join(tmp, f"{os.path.basename(name)}_{criterion}_{n}")
+                    d, c, turn = race_cell(scenario, criterion, n, out, a.repeat, turn)
+                    version = c[0]["casadi"]
+                    rows.append((os.path.basename(name).removesuffix(".toml"), c[0]["N"],
+                                 criterion, d, c))
+                    print(f"  {name} {criterion} N={c[0]['N']} done", file=sys.stderr)
+    print_table(rows, a.repeat, version)
 
 
 if __name__ == "__main__":
