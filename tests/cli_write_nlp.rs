@@ -13,13 +13,34 @@ fn dumps(name: &str, criterion: &str) -> (Value, Value) {
     let _ = std::fs::remove_dir_all(&dir);
     let out = Command::new(EXE)
         .arg("solve")
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/two_link_arm.toml"))
-        .args(["--criterion", criterion, "--intervals", "12", "--starts", "1"])
-        .args(["--jobs", "1", "--write-guess", "--write-nlp", "--quiet", "--out"])
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/two_link_arm.toml"
+        ))
+        .args([
+            "--criterion",
+            criterion,
+            "--intervals",
+            "12",
+            "--starts",
+            "1",
+        ])
+        .args([
+            "--jobs",
+            "1",
+            "--write-guess",
+            "--write-nlp",
+            "--quiet",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let read = |f: &str| -> Value {
         serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap()
     };
@@ -53,7 +74,10 @@ fn the_scaled_start_is_the_guess_and_its_objective_the_criterion() {
     }
     assert_eq!(x.len(), x0.len());
     for (i, (xs, (x, d))) in x0.iter().zip(x.iter().zip(&d)).enumerate() {
-        assert!(close(xs / d, *x, 1e-15) || (xs - x * d).abs() < 1e-300, "x[{i}]");
+        assert!(
+            close(xs / d, *x, 1e-15) || (xs - x * d).abs() < 1e-300,
+            "x[{i}]"
+        );
     }
     // f~(x~_0) = s_f J(x_0), J from the guess's criterion table.
     let j = guess["criteria"]["min_kinetic_energy"].as_f64().unwrap();
@@ -83,13 +107,20 @@ fn the_scaled_rows_at_the_start_unscale_to_the_residuals() {
     }
     let r = &guess["residuals"];
     let del_max = r["del_max"].as_f64().unwrap();
-    assert!(del_max > 0.0 && close(del, del_max, 1e-12), "{del} vs {del_max}");
+    assert!(
+        del_max > 0.0 && close(del, del_max, 1e-12),
+        "{del} vs {del_max}"
+    );
     for (kind, field) in [
         ("initial_momentum", "initial_momentum"),
         ("final_momentum", "final_momentum"),
     ] {
         let want = r[field].as_f64().unwrap();
-        assert!(close(groups[kind], want, 1e-12), "{kind}: {} vs {want}", groups[kind]);
+        assert!(
+            close(groups[kind], want, 1e-12),
+            "{kind}: {} vs {want}",
+            groups[kind]
+        );
     }
     // The per-step rows: -Delta <= u_{n+1} - u_n <= Delta, unscaled, with Delta = 30 deg.
     let lower = &nlp["g_lower"];

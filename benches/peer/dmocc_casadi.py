@@ -38,7 +38,8 @@ and row by row:
 
 Before solving it checks that the problem is dmocc's: the sizes, every bound, f~(x~_0)
 (relative) and every g~_r(x~_0) (absolute, on the scaled rows) against nlp_start.json.
-Prints one JSON line with --json.
+Prints one JSON line with --json (with the structural nonzeros of the constraint Jacobian
+and of the Hessian's triangle that CasADi hands Ipopt).
 """
 import json
 import math
@@ -245,6 +246,8 @@ def solve(scenario, criterion, folder):
     opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
     solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
     build_seconds = time.perf_counter() - t0
+    jac_nnz = solver.get_function("nlp_jac_g").sparsity_out(1).nnz()
+    hess_nnz = solver.get_function("nlp_hess_l").sparsity_out(0).nnz()
     x0 = np.array(dump["x0"])
     checks = start_checks(nlp, dump, ca.Function("fg", [xs], [f, gs]), x0)
     lbx, ubx = nlp.x_lower * d, nlp.x_upper * d
@@ -254,6 +257,8 @@ def solve(scenario, criterion, folder):
     solve_seconds = time.perf_counter() - t1
     stats = solver.stats()
     objective = float(ca.Function("r", [xs], [report])(sol["x"]))
+    callbacks = sum(v for k, v in stats.items()
+                    if k.startswith("t_wall_nlp_") and isinstance(v, float))
     return {
         "scenario": os.path.basename(scenario),
         "criterion": criterion,
@@ -264,6 +269,9 @@ def solve(scenario, criterion, folder):
         "iterations": int(stats.get("iter_count", -1)),
         "solve_seconds": solve_seconds,
         "build_seconds": build_seconds,
+        "callback_seconds": callbacks,
+        "jacobian_nonzeros": jac_nnz,
+        "hessian_nonzeros": hess_nnz,
         "variables": nlp.nx,
         "constraints": int(nlp.g.shape[0]),
         "casadi": ca.__version__,

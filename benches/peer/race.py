@@ -75,11 +75,14 @@ def run_dmocc(scenario, criterion, n, out):
     """Runs dmocc; returns (solution dict, whole-process seconds)."""
     run = os.path.join(out, "run")
     t0 = time.perf_counter()
-    subprocess.run(dmocc_args(scenario, criterion, n, run) + ["--jobs", "1"],
+    subprocess.run(dmocc_args(scenario, criterion, n, run) + ["--jobs", "1", "--write-timings"],
                    check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     with open(os.path.join(run, "solution.json")) as f:
-        return json.load(f), wall
+        sol = json.load(f)
+    with open(os.path.join(run, "timings.json")) as f:
+        sol["callback_seconds"] = json.load(f)["callback_seconds"]
+    return sol, wall
 
 
 def run_casadi(scenario, criterion, out):
@@ -109,6 +112,9 @@ def race_cell(scenario, criterion, n, out, repeat, turn):
             best_d = d
         if best_c is None or c[0]["solve_seconds"] < best_c[0]["solve_seconds"]:
             best_c = c
+    with open(os.path.join(out, "nlp_start.json")) as f:
+        dump = json.load(f)
+    best_d[0]["nonzeros"] = (dump["jacobian_nonzeros"], dump["hessian_nonzeros"])
     return best_d, best_c, turn
 
 
@@ -117,9 +123,10 @@ def print_table(rows, repeat, version):
           f"{os.cpu_count()} cores, one start, best of {repeat} run(s) per cell\n")
     print("| scenario | N | criterion | dmocc objective | CasADi objective | rel. diff "
           "| start: g~ gap | start: f~ rel. | dmocc it | CasADi it | dmocc solve [s] "
-          "| CasADi solve [s] | ratio dmocc/CasADi | dmocc process [s] | CasADi process [s] "
-          "| CasADi build [s] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| CasADi solve [s] | ratio dmocc/CasADi | dmocc callbacks [s] | CasADi callbacks [s] "
+          "| dmocc process [s] | CasADi process [s] | CasADi build [s] "
+          "| Jacobian nnz dmocc/CasADi | Hessian nnz dmocc/CasADi |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, n, criterion, (ds, dw), (cs, cw) in rows:
         jd, jc = ds["objective"], cs["objective"]
         rel = abs(jd - jc) / max(abs(jd), abs(jc), 1e-300)
@@ -133,15 +140,22 @@ def print_table(rows, repeat, version):
               f"| {rel:.1e}{flag} | {cs['g0_gap']:.1e}{bounds} | {cs['f0_rel']:.1e} "
               f"| {it_d} | {cs['iterations']} | {ds['solve_seconds']:.3f} "
               f"| {cs['solve_seconds']:.3f} | {ds['solve_seconds'] / cs['solve_seconds']:.2f} "
-              f"| {dw:.2f} | {cw:.2f} | {cs['build_seconds']:.2f} |")
+              f"| {ds['callback_seconds']:.3f} | {cs['callback_seconds']:.3f} "
+              f"| {dw:.2f} | {cw:.2f} | {cs['build_seconds']:.2f} "
+              f"| {ds['nonzeros'][0]}/{cs['jacobian_nonzeros']} "
+              f"| {ds['nonzeros'][1]}/{cs['hessian_nonzeros']} |")
     print("\nSolve times: dmocc's solve_seconds (the IpoptSolve calls, callbacks included, "
           "re-solves with the solution's scales added) and CasADi's solver call (graph "
-          "construction and nlpsol setup excluded: 'build'); process times are whole "
+          "construction and nlpsol setup excluded: 'build'); callbacks: the part of each "
+          "solve spent evaluating f, grad f, g, its Jacobian and the Hessian (dmocc's "
+          "timings.json; CasADi's t_wall_nlp_* statistics), the rest is Ipopt; process times are whole "
           "subprocess wall times (dmocc: parsing, start, NLP set-up, solve, checks and "
           "quality section, writing files; CasADi: Python start, imports, TOML, graph "
           "construction, nlpsol, the start checks and the solve). start: g~ gap is the "
           "largest |g~_r(x~_0)| difference over the scaled rows, f~ rel. that of the scaled "
-          "objective, against dmocc's nlp_start.json (every bound equal unless noted).")
+          "objective, against dmocc's nlp_start.json (every bound equal unless noted). nnz: "
+          "the structural nonzeros each hands Ipopt (Jacobian of the rows; the Hessian's "
+          "triangle).")
 
 
 def main():

@@ -8,6 +8,7 @@
 //! the transcription's [`dmocc::ocp::ScalingFactors`], the scaled start x~_0, the scaled
 //! bounds, f~(x~_0), g~(x~_0), the number of Jacobian and Hessian nonzeros, the row groups
 //! and the Ipopt options of the solve. A bound that is infinite is written as null.
+//! `--write-timings` writes DIR/timings.json: the solve's time and its callbacks' times.
 use super::exit;
 use dmocc::ipopt::{self, Problem};
 use dmocc::ocp::{Iterate, Transcription};
@@ -62,6 +63,37 @@ pub fn write_nlp(
     })?;
     let path = dir.join("nlp_start.json");
     std::fs::write(&path, text).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot write: {e}", path.display()),
+        )
+    })
+}
+
+/// Writes DIR/timings.json: the solve's wall time (all starts and re-solves) and the count
+/// and time of each NLP callback (objective, gradient, constraints, Jacobian, Hessian).
+pub fn write_timings(dir: &Path, sol: &dmocc::ocp::solve::OcpSolution) -> Result<(), (u8, String)> {
+    let t = &sol.callback_times;
+    let one = |c: &ipopt::CallbackTime| json!([c.count, c.total.as_secs_f64()]);
+    let value = json!({
+        "solve_seconds": sol.solve_seconds,
+        "callback_seconds": t.total().as_secs_f64(),
+        "callbacks": {
+            "f": one(&t.f),
+            "grad_f": one(&t.grad_f),
+            "g": one(&t.g),
+            "jac_g": one(&t.jac_g),
+            "h": one(&t.h),
+        },
+    });
+    std::fs::create_dir_all(dir).map_err(|e| {
+        (
+            exit::OTHER,
+            format!("{}: cannot create: {e}", dir.display()),
+        )
+    })?;
+    let path = dir.join("timings.json");
+    std::fs::write(&path, value.to_string()).map_err(|e| {
         (
             exit::OTHER,
             format!("{}: cannot write: {e}", path.display()),

@@ -29,6 +29,10 @@ pub struct SolveArgs {
     /// (benches/peer).
     #[arg(long)]
     write_nlp: bool,
+    /// Also write the solve's time and the time in each NLP callback as
+    /// DIR/timings.json (for the CasADi peer's race, benches/peer).
+    #[arg(long)]
+    write_timings: bool,
     /// Re-solve on grids of 2N, 4N, ... from the interpolated solution until the objective
     /// changes by less than this relative amount and the quality section is clean (at most
     /// N = 1600); writes the finest solution with the sequence of grids.
@@ -100,6 +104,13 @@ pub fn run(a: SolveArgs) -> u8 {
             return code;
         }
     };
+    if a.write_timings {
+        let dir = a.out.clone().unwrap_or_else(|| dir.clone());
+        if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol) {
+            eprintln!("error: {e}");
+            return code;
+        }
+    }
     let (s, sol, levels) = match a.refine {
         None => (s, sol, None),
         Some(rel_tol) => {
