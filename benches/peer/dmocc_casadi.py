@@ -33,11 +33,14 @@ and row by row:
   left, pi_n the right transform); min_jerk sum_s |k_s|^2 / dt^5 (its value reported from
   the positions, dt sum_s |sum_m c_{sm} x_m / dt^3|^2, as dmocc reports it);
 - the scaled NLP in x~ = d x: s_f J(x), s_r g(x), bounds d x_L, d x_U, s_r g_L, s_r g_U,
-  with (s_f, s_r, d) read from nlp_start.json (dmocc's automatic scaling from the start);
-  Ipopt's options are dmocc's (nlp_scaling_method none: the problem is handed scaled).
+  with (s_f, s_r, d) computed here from the start as dmocc's automatic scaling does (see
+  `scaling`); Ipopt's options are dmocc's from nlp_start.json (nlp_scaling_method none:
+  the problem is handed scaled).
 
-Before solving it checks that the problem is dmocc's: the sizes, every bound, f~(x~_0)
-(relative) and every g~_r(x~_0) (absolute, on the scaled rows) against nlp_start.json.
+Before solving it checks that the problem is dmocc's: the sizes, every bound, the scaling
+(x~_0, s_f, s_r, d, tau_ref; relative), f~(x~_0) (relative) and every g~_r(x~_0)
+(absolute, on the scaled rows) against nlp_start.json: only u_0..u_N and tau of the start
+(guess.json) and Ipopt's options are taken from dmocc.
 Prints one JSON line with --json (with the structural nonzeros of the constraint Jacobian
 and of the Hessian's triangle that CasADi hands Ipopt).
 """
@@ -111,11 +114,12 @@ class Nlp:
                 e += -dt / 2 * K * ((U[k - 1] + U[k]) / 2 - ur) - C * (U[k] - U[k - 1]) / 2
             return e
 
-        rows, lo, hi = [], [], []
+        rows, lo, hi, kinds = [], [], [], []
 
-        def add(expr, lower, upper):
+        def add(expr, lower, upper, kind):
             rows.append(expr)
             size = expr.shape[0]
+            kinds.extend([kind] * size)
             lo.extend([lower] * size if np.isscalar(lower) else list(lower))
             hi.extend([upper] * size if np.isscalar(upper) else list(upper))
 
@@ -125,27 +129,27 @@ class Nlp:
             if springs:
                 e += -dt / 2 * K * ((U[k - 1] + 2 * U[k] + U[k + 1]) / 2 - 2 * ur)
                 e += -C * (U[k + 1] - U[k - 1]) / 2
-            add(e, 0.0, 0.0)
+            add(e, 0.0, 0.0, "dynamics")
         if md.momenta[0] is not None:
-            add(left(0) - ca.DM(md.momenta[0]), 0.0, 0.0)
+            add(left(0) - ca.DM(md.momenta[0]), 0.0, 0.0, "dynamics")
         if md.momenta[1] is not None:
-            add(right(n) - ca.DM(md.momenta[1]), 0.0, 0.0)
+            add(right(n) - ca.DM(md.momenta[1]), 0.0, 0.0, "dynamics")
         for body, point, position in md.targets:
             xn = md.point(Q[n], body, point)
             for c in range(3):
                 if ca.depends_on(xn[c], x):
-                    add(xn[c] - position[c], 0.0, 0.0)
+                    add(xn[c] - position[c], 0.0, 0.0, "target")
         if md.max_step is not None:
             rot = [i for i in range(d) if md.rotational[i]]
             for k in range(n):
                 for i in rot:
-                    add(U[k + 1][i] - U[k][i], -md.max_step, md.max_step)
+                    add(U[k + 1][i] - U[k][i], -md.max_step, md.max_step, "step")
             bound = 1.0 + 2.0 * math.cos(md.max_step)
             bodies = md.rotating_bodies()
             for k in range(n):
                 for b in bodies:
                     s = slice(12 * b + 3, 12 * b + 12)
-                    add(ca.dot(Q[k][s], Q[k + 1][s]), bound, math.inf)
+                    add(ca.dot(Q[k][s], Q[k + 1][s]), bound, math.inf, "step")
         if criterion == "min_effort":
             J = dt * sum(ca.sumsqr(t) for t in T)
             report = J
@@ -169,13 +173,16 @@ class Nlp:
             report = 0
             for s, st in enumerate(stencils(n)):
                 d3 = sum(c * X[m] for m, c in st)
-                add(ks[3 * s:3 * s + 3] - d3, 0.0, 0.0)
+                add(ks[3 * s:3 * s + 3] - d3, 0.0, 0.0, "target")
                 report += ca.sumsqr(d3 / dt**3)
             report = dt * report
             J = ca.sumsqr(ks) / dt**5
         else:
             raise SystemExit(f"peer: unknown criterion {criterion}")
         self.J, self.report = J, report
+        self.kinds = kinds
+        self.lifted, self.n_k, self.Q0, self.P0 = lifted, n_k, Q[0], P[0]
+        self.del_rows = d * (n - 1)
         self.g = ca.vertcat(*rows)
         self.g_lower, self.g_upper = np.array(lo), np.array(hi)
         jl = [b[0] for b in md.joint_bounds] * n
@@ -186,9 +193,71 @@ class Nlp:
         self.x_upper = np.array(ju + tu + [math.inf] * n_k)
 
 
+def scaling(nlp, guess):
+    """dmocc's automatic scaling from the start (transcription.rs `automatic_scaling`,
+    lifted_jerk.rs `scaling`): (x_0, s_f, s_r, d, tau_ref).
+
+    L = max_k max(|phi_k(u_0)|, sqrt(2 tr E_k / m_k)); tau_ref = max of the start's inverse
+    dynamics (the DEL rows with zero torques over dt), the static torque |P_0^T grad V| and
+    the floor lambda_max(P_0^T M P_0) / T^2; d = 1 (angles), 1/tau_ref (torques),
+    dt^(-5/2) (lifted k); s_r = 1/(dt tau_ref) (DEL and momentum rows),
+    1/max(|x_target|, L/1000) (target and lifted rows), 1 (step rows);
+    s_f = 1/max(|J(x_0)|, max_i |dJ/dx_i(x_0)| s_i) with s_i = 1 rad or tau_ref (1/|J(x_0)|
+    for the lifted jerk).
+    """
+    md, n, dof = nlp.model, nlp.model.intervals, nlp.model.dofs
+    q0 = np.asarray(ca.evalf(nlp.Q0)).ravel()
+    p0 = np.asarray(ca.evalf(nlp.P0))
+    length = 0.0
+    for k, b in enumerate(md.bodies):
+        length = max(length, np.linalg.norm(q0[12 * k:12 * k + 3]),
+                     math.sqrt(2.0 * sum(b["euler"]) / b["mass"]))
+    u = np.concatenate([np.asarray(v, dtype=float) for v in guess["u"][1:]])
+    tau = np.concatenate([np.asarray(v, dtype=float) for v in guess["tau"]])
+    g_of = ca.Function("g_of", [nlp.x], [nlp.g, nlp.J, ca.gradient(nlp.J, nlp.x)])
+    bare = np.concatenate([u, np.zeros_like(tau), np.zeros(nlp.n_k)])
+    g_bare = np.asarray(g_of(bare)[0]).ravel()
+    tau_ref = float(np.max(np.abs(g_bare[:nlp.del_rows]), initial=0.0)) / nlp.dt
+    tau_ref = max(tau_ref, float(np.max(np.abs(p0.T @ md.potential_gradient()))))
+    mr = p0.T @ np.diag(md.mass_diagonal()) @ p0
+    tau_ref = max(tau_ref, float(np.max(np.linalg.eigvalsh(mr))) / md.duration**2)
+    d = np.concatenate([np.ones(dof * n), np.full(dof * n, 1.0 / tau_ref),
+                        np.full(nlp.n_k, nlp.dt**-2.5)])
+    k0 = np.zeros(nlp.n_k)
+    if nlp.lifted:
+        # k_0 = the stencils of the start's positions: the lifted rows' residual is k - d3.
+        g_start = np.asarray(g_of(np.concatenate([u, tau, k0]))[0]).ravel()
+        k0 = -g_start[len(g_start) - nlp.n_k:]
+    x0 = np.concatenate([u, tau, k0])
+    _, j0, grad = g_of(x0)
+    j0, grad = float(j0), np.asarray(grad).ravel()
+    units = np.concatenate([np.ones(dof * n), np.full(dof * n, tau_ref), np.zeros(nlp.n_k)])
+    f_ref = abs(j0) if nlp.lifted else max(abs(j0), float(np.max(np.abs(grad) * units)))
+    s_f = 1.0 / f_ref if math.isfinite(f_ref) and f_ref > 0.0 else 1.0
+    target = 1.0 / max([np.linalg.norm(t[2]) for t in md.targets] + [1e-3 * length])
+    factor = {"dynamics": 1.0 / (nlp.dt * tau_ref), "target": target, "step": 1.0}
+    s_r = np.array([factor[k] for k in nlp.kinds])
+    return x0, s_f, s_r, d, tau_ref
+
+
 def as_array(values, sign):
     """A bound list with null for an infinite bound."""
     return np.array([sign * math.inf if v is None else v for v in values], dtype=float)
+
+
+def scaling_gap(dump, x0, sf, sr, d, tau_ref):
+    """The largest relative difference of the start x~_0, s_f, s_r, d and tau_ref from
+    dmocc's."""
+    def rel(a, b):
+        a, b = np.atleast_1d(np.asarray(a, dtype=float)), np.atleast_1d(np.asarray(b, dtype=float))
+        if a.shape != b.shape:
+            return math.inf
+        scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), 1e-300)
+        return float(np.max(np.abs(a - b) / scale, initial=0.0))
+
+    return max(rel(x0, dump["x0"]), rel(sf, dump["objective_factor"]),
+               rel(sr, dump["row_factors"]), rel(d, dump["variable_factors"]),
+               rel(tau_ref, dump["scaling"]["reference_torque"]))
 
 
 def start_checks(nlp, dump, fg, x0):
@@ -234,9 +303,7 @@ def solve(scenario, criterion, folder):
     if int(guess["N"]) != model.intervals:
         model.intervals = int(guess["N"])
     nlp = Nlp(model, criterion, guess["u"][0])
-    d = np.array(dump["variable_factors"])
-    sf = dump["objective_factor"]
-    sr = np.array(dump["row_factors"])
+    x_start, sf, sr, d, tau_ref = scaling(nlp, guess)
     xs = ca.SX.sym("xs", nlp.nx)
     x_of = ca.Function("x_of", [nlp.x], [nlp.J, nlp.g, nlp.report])
     J, g, report = x_of(xs / ca.DM(d))
@@ -248,8 +315,9 @@ def solve(scenario, criterion, folder):
     build_seconds = time.perf_counter() - t0
     jac_nnz = solver.get_function("nlp_jac_g").sparsity_out(1).nnz()
     hess_nnz = solver.get_function("nlp_hess_l").sparsity_out(0).nnz()
-    x0 = np.array(dump["x0"])
+    x0 = d * x_start
     checks = start_checks(nlp, dump, ca.Function("fg", [xs], [f, gs]), x0)
+    checks["scaling_gap"] = scaling_gap(dump, x0, sf, sr, d, tau_ref)
     lbx, ubx = nlp.x_lower * d, nlp.x_upper * d
     lbg, ubg = nlp.g_lower * sr, nlp.g_upper * sr
     t1 = time.perf_counter()

@@ -17,9 +17,10 @@ A case is a scenario name in scenarios/ (or a path), optionally with grids after
 Build dmocc first with `cargo build --release`.
 
 The table proves that the two solve the same problem: the objectives at the optimum and
-their relative difference (target 1e-8), and at the start the largest difference of the
-scaled rows g~(x~_0) (target 1e-12) and of the scaled objective f~(x~_0), with every bound
-equal. The CasADi side lives in a virtual environment this script creates on first use
+their relative difference (target 1e-8), and at the start the largest relative difference
+of the peer's own scaling factors and scaled start from dmocc's, the largest difference of
+the scaled rows g~(x~_0) (target 1e-12) and of the scaled objective f~(x~_0), with every
+bound equal. The CasADi side lives in a virtual environment this script creates on first use
 (benches/peer/.venv: python3 -m venv, pip install casadi numpy).
 """
 import argparse
@@ -122,11 +123,11 @@ def print_table(rows, repeat, version):
     print(f"dmocc (Debian Ipopt 3.11.9, MUMPS) vs CasADi {version} (bundled Ipopt), "
           f"{os.cpu_count()} cores, one start, best of {repeat} run(s) per cell\n")
     print("| scenario | N | criterion | dmocc objective | CasADi objective | rel. diff "
-          "| start: g~ gap | start: f~ rel. | dmocc it | CasADi it | dmocc solve [s] "
+          "| start: scaling rel. | start: g~ gap | start: f~ rel. | dmocc it | CasADi it | dmocc solve [s] "
           "| CasADi solve [s] | ratio dmocc/CasADi | dmocc callbacks [s] | CasADi callbacks [s] "
           "| dmocc process [s] | CasADi process [s] | CasADi build [s] "
           "| Jacobian nnz dmocc/CasADi | Hessian nnz dmocc/CasADi |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, n, criterion, (ds, dw), (cs, cw) in rows:
         jd, jc = ds["objective"], cs["objective"]
         rel = abs(jd - jc) / max(abs(jd), abs(jc), 1e-300)
@@ -137,7 +138,7 @@ def print_table(rows, repeat, version):
         it_d = f"{ds['iterations']}" + (f" ({resolves} re-solve)" if resolves else "")
         bounds = "" if cs["bounds_gap"] == 0.0 else f" (bounds {cs['bounds_gap']:.0e})"
         print(f"| {name} | {n} | {criterion} | {jd:.10e}{status_d} | {jc:.10e}{status_c} "
-              f"| {rel:.1e}{flag} | {cs['g0_gap']:.1e}{bounds} | {cs['f0_rel']:.1e} "
+              f"| {rel:.1e}{flag} | {cs['scaling_gap']:.1e} | {cs['g0_gap']:.1e}{bounds} | {cs['f0_rel']:.1e} "
               f"| {it_d} | {cs['iterations']} | {ds['solve_seconds']:.3f} "
               f"| {cs['solve_seconds']:.3f} | {ds['solve_seconds'] / cs['solve_seconds']:.2f} "
               f"| {ds['callback_seconds']:.3f} | {cs['callback_seconds']:.3f} "
@@ -151,7 +152,9 @@ def print_table(rows, repeat, version):
           "timings.json; CasADi's t_wall_nlp_* statistics), the rest is Ipopt; process times are whole "
           "subprocess wall times (dmocc: parsing, start, NLP set-up, solve, checks and "
           "quality section, writing files; CasADi: Python start, imports, TOML, graph "
-          "construction, nlpsol, the start checks and the solve). start: g~ gap is the "
+          "construction, nlpsol, the start checks and the solve). start: scaling rel. is the "
+          "largest relative difference of the peer's own scaling (x~_0, s_f, s_r, d, tau_ref, "
+          "computed from the scenario and the start) from dmocc's; g~ gap the "
           "largest |g~_r(x~_0)| difference over the scaled rows, f~ rel. that of the scaled "
           "objective, against dmocc's nlp_start.json (every bound equal unless noted). nnz: "
           "the structural nonzeros each hands Ipopt (Jacobian of the rows; the Hessian's "
@@ -161,9 +164,13 @@ def print_table(rows, repeat, version):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", nargs="+", default=CASES)
+    ap.add_argument("--n", type=int, nargs="+",
+                    help="the index finger on these grids (as --cases index_finger:N1,N2,..)")
     ap.add_argument("--criteria", default=",".join(CRITERIA))
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell (the best time is kept)")
     a = ap.parse_args()
+    if a.n:
+        a.cases = ["index_finger:" + ",".join(str(n) for n in a.n)]
     if not os.path.exists(DMOCC):
         raise SystemExit(f"{DMOCC} is missing: run `cargo build --release` first")
     ensure_venv()
