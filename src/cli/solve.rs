@@ -26,11 +26,11 @@ pub struct SolveArgs {
     write_guess: bool,
     /// Also write the scaled NLP as Ipopt is handed it at the start (factors, bounds,
     /// x_0, f(x_0), g(x_0), options) as DIR/nlp_start.json, for the CasADi peer
-    /// (benches/peer).
+    /// (benches/peer; torque-driven scenarios).
     #[arg(long)]
     write_nlp: bool,
     /// Also write the solve's time and the time in each NLP callback as
-    /// DIR/timings.json (for the CasADi peer's race, benches/peer).
+    /// DIR/timings.json (for the CasADi peer's race, benches/peer; torque-driven scenarios).
     #[arg(long)]
     write_timings: bool,
     /// Re-solve on grids of 2N, 4N, ... from the interpolated solution until the objective
@@ -105,7 +105,6 @@ pub fn run(a: SolveArgs) -> u8 {
         }
     };
     if a.write_timings {
-        let dir = a.out.clone().unwrap_or_else(|| dir.clone());
         if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol) {
             eprintln!("error: {e}");
             return code;
