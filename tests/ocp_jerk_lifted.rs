@@ -47,7 +47,8 @@ fn lifted_jerk_has_exact_derivatives() {
 }
 
 /// The lifted and the direct formulation at N = 50 reach the same objective (the direct
-/// one from the plain reduced transcription, the lifted one through `solve_from`), and the
+/// one from the plain reduced transcription, the lifted one through `solve_from`), the
+/// lifted one in a fraction of the direct one's iterations at N = 100, and the
 /// lifted one also converges at tol = 1e-12 (the direct one reaches max_iter there).
 #[test]
 fn lifted_jerk_has_the_direct_optimum_and_converges_at_tight_tolerance() {
@@ -70,7 +71,18 @@ fn lifted_jerk_has_the_direct_optimum_and_converges_at_tight_tolerance() {
     );
     assert_eq!(lifted.status, Status::Succeeded);
     assert!((lifted.objective - jd).abs() < 1e-8 * jd);
-    assert!(lifted.iterations < d.iterations);
+    // On the finer grid N = 100 the direct form needs several times the iterations.
+    let p100 = index_finger_problem("min_jerk", 100).unwrap();
+    let guess100 = default_guess(&p100);
+    let mut direct100 = Transcription::new(p100.clone(), &guess100).unwrap();
+    let d100 = Solver::new(settings.clone()).solve(&mut direct100).unwrap();
+    let lifted100 = solve_from(&p100, &guess100, &settings, &mut |_| true).unwrap();
+    println!(
+        "N = 100: direct {} in {} iterations, lifted {} in {}",
+        d100.status, d100.iterations, lifted100.status, lifted100.iterations
+    );
+    assert_eq!(lifted100.status, Status::Succeeded);
+    assert!(3 * lifted100.iterations < d100.iterations);
     let mut tight = settings.clone();
     tight.tol = 1e-12;
     let t = solve_from(&p, &guess, &tight, &mut |_| true).unwrap();

@@ -200,7 +200,7 @@ def scaling(nlp, guess):
     L = max_k max(|phi_k(u_0)|, sqrt(2 tr E_k / m_k)); tau_ref = max of the start's inverse
     dynamics (the DEL rows with zero torques over dt), the static torque |P_0^T grad V| and
     the floor lambda_max(P_0^T M P_0) / T^2; d = 1 (angles), 1/tau_ref (torques),
-    dt^(-5/2) (lifted k); s_r = 1/(dt tau_ref) (DEL and momentum rows),
+    sqrt(2 s_f / dt^5) (lifted k, weight 1: the scaled curvature of k is 1); s_r = 1/(dt tau_ref) (DEL and momentum rows),
     1/max(|x_target|, L/1000) (target and lifted rows), 1 (step rows);
     s_f = 1/max(|J(x_0)|, max_i |dJ/dx_i(x_0)| s_i) with s_i = 1 rad or tau_ref (1/|J(x_0)|
     for the lifted jerk).
@@ -234,6 +234,8 @@ def scaling(nlp, guess):
     units = np.concatenate([np.ones(dof * n), np.full(dof * n, tau_ref), np.zeros(nlp.n_k)])
     f_ref = abs(j0) if nlp.lifted else max(abs(j0), float(np.max(np.abs(grad) * units)))
     s_f = 1.0 / f_ref if math.isfinite(f_ref) and f_ref > 0.0 else 1.0
+    if nlp.n_k:
+        d[len(d) - nlp.n_k:] = math.sqrt(2.0 * s_f / nlp.dt ** 5)
     target = 1.0 / max([np.linalg.norm(t[2]) for t in md.targets] + [1e-3 * length])
     factor = {"dynamics": 1.0 / (nlp.dt * tau_ref), "target": target, "step": 1.0}
     s_r = np.array([factor[k] for k in nlp.kinds])

@@ -414,9 +414,9 @@ impl Problem for LiftedJerk {
         let mut rows = inner.constraints.unwrap_or_else(|| vec![1.0; self.m_inner]);
         let target = self.inner.scaling_factors().target;
         rows.resize(self.num_constraints(), target);
-        // k_s ~ dt^3 j_s is tiny: Ipopt works with k_s / k_rms (see `k_scale`).
+        // k_s ~ dt^3 j_s is tiny and its curvature huge (see `k_scales`).
         let mut variables = inner.variables.unwrap_or_else(|| vec![1.0; self.nx_inner]);
-        variables.resize(self.num_variables(), self.k_scale());
+        variables.extend(self.k_scales());
         Some(Scaling {
             objective: self.objective_scale,
             variables: Some(variables),
@@ -427,29 +427,37 @@ impl Problem for LiftedJerk {
 
 impl LiftedJerk {
     /// The variable factors of the scaled solve: the transcription's (torques by
-    /// 1/tau_ref) and 1/k_rms for the lifted differences (see `k_scale`).
+    /// 1/tau_ref) and those of the lifted differences (see `k_scales`).
     pub fn variable_scaling(&self) -> Vec<f64> {
         let mut d = self.inner.variable_scaling();
-        d.resize(self.num_variables(), self.k_scale());
+        d.extend(self.k_scales());
         d
     }
 
-    /// The lifted variables' factor d_k = 1 / k_rms, with k_rms the root mean square of
-    /// the start's third differences (every component of every lifted term): the scaled
-    /// k are O(1) at the start, as the joint angles (radians) are. It is a magnitude of
-    /// the problem itself, so the same physical problem in other units or sizes is the
-    /// same scaled NLP (k scales as a length, d_k as its inverse). A start without motion
-    /// (k_rms = 0) falls back to the third difference L (dt/T)^3 of a movement over the
-    /// system's size L.
-    fn k_scale(&self) -> f64 {
-        let k0 = &self.start[self.nx_inner..];
-        let rms = (k0.iter().map(|v| v * v).sum::<f64>() / k0.len().max(1) as f64).sqrt();
-        if rms.is_finite() && rms > 0.0 {
-            return 1.0 / rms;
+    /// The lifted variables' factors, one per term: d_k = sqrt(2 |w| s_f / dt^5), which
+    /// makes the scaled objective's curvature in k~ = d_k k exactly 1, so that the KKT
+    /// matrix stays balanced on fine grids (unscaled, 2 w s_f / dt^5 reaches 1e14). s_f is
+    /// the objective factor (1/|J(x_0)|), so d_k is a magnitude of the problem itself: the
+    /// same physical problem in other units or sizes is the same scaled NLP (k scales as a
+    /// length, d_k as its inverse). Where that is not a positive number (w = 0), the third
+    /// difference L (dt/T)^3 of a movement over the system's size L gives it.
+    fn k_scales(&self) -> Vec<f64> {
+        let fallback = {
+            let steps = self.dt / self.inner.problem().duration;
+            1.0 / (self.inner.scaling_factors().reference_length * steps.powi(3))
+        };
+        let per_term = 3 * self.stencils.len();
+        let mut d = Vec::with_capacity(per_term * self.terms.len());
+        for (w, _) in &self.terms {
+            let f = (2.0 * w.abs() * self.objective_scale / self.dt.powi(5)).sqrt();
+            let f = if f.is_finite() && f > 0.0 {
+                f
+            } else {
+                fallback
+            };
+            d.extend(std::iter::repeat_n(f, per_term));
         }
-        let factors = self.inner.scaling_factors();
-        let steps = self.dt / self.inner.problem().duration;
-        1.0 / (factors.reference_length * steps.powi(3))
+        d
     }
 
     fn dofs(&self) -> usize {
