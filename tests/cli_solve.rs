@@ -250,3 +250,47 @@ fn ctrl_c_stops_cleanly_and_writes_the_iterate() {
     assert!(out.join("trajectory.csv").exists());
     assert_no_temp_files(&out);
 }
+
+/// Two copies of one SIGINT that arrive together (as `timeout -s INT` sends them: to the
+/// command and to its process group) are one Ctrl-C, also while worker processes run
+/// (`--jobs 2`): exit 7 with the files written, not 130 (a second signal 0.5 s or more
+/// after the first still quits at once with 130).
+#[test]
+fn copies_of_one_signal_are_one_ctrl_c() {
+    let dir = fresh("interrupt_twice");
+    let file = dir.join("scenario.toml");
+    std::fs::write(
+        &file,
+        finger(&[
+            ("intervals = 50", "intervals = 800"),
+            ("starts = 8", "starts = 2"),
+            ("name = \"min_effort\"", "name = \"min_jerk\""),
+        ]),
+    )
+    .unwrap();
+    let run = |out: &str| {
+        let mut child = Command::new(EXE)
+            .arg("solve")
+            .arg(&file)
+            .args(["--jobs", "2", "--no-early-stop", "--quiet", "--out"])
+            .arg(dir.join(out))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+        assert!(child.try_wait().unwrap().is_none(), "finished within 1.5 s");
+        let pid = child.id().to_string();
+        let int = || Command::new("kill").args(["-INT", &pid]).status().unwrap();
+        assert!(int().success() && int().success());
+        child.wait_with_output().unwrap()
+    };
+    let o = run("once");
+    assert_eq!(o.status.code(), Some(7), "{}", stderr(&o));
+    let f = SolutionFile::read(&dir.join("once/solution.json")).unwrap();
+    assert!(
+        f.starts.interrupted,
+        "the multi-start is marked interrupted"
+    );
+    assert_no_temp_files(&dir.join("once"));
+}

@@ -9,18 +9,31 @@ static HANDLER: Once = Once::new();
 
 /// Installs the Ctrl-C handler (once; also for SIGTERM and SIGHUP): it asks the running
 /// solve to stop at its next iteration; the iterate reached is then written. A second
-/// signal quits at once with 130.
+/// signal at least [`SECOND_SIGNAL_AFTER`] after the first quits at once with 130; copies
+/// of one signal that arrive together (`timeout` sends its signal both to the command
+/// and to its process group, and a terminal's Ctrl-C reaches the whole foreground group)
+/// count as one.
 pub fn install_interrupt_handler() {
     HANDLER.call_once(|| {
         let _ = ctrlc::set_handler(|| {
+            let first = *FIRST_SIGNAL.get_or_init(std::time::Instant::now);
             if INTERRUPTED.swap(true, Ordering::SeqCst) {
-                // A second Ctrl-C: leave at once.
-                std::process::exit(130);
+                if first.elapsed() >= SECOND_SIGNAL_AFTER {
+                    // A second Ctrl-C: leave at once.
+                    std::process::exit(130);
+                }
+                return;
             }
             eprintln!("\ninterrupted: stopping Ipopt at its next iteration (Ctrl-C again to quit)");
         });
     });
 }
+
+/// How long after the first signal another one counts as a second Ctrl-C.
+pub const SECOND_SIGNAL_AFTER: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// When the first signal arrived.
+static FIRST_SIGNAL: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
 
 /// Stops the running solve at its next iteration, as a first Ctrl-C does.
 pub fn request_stop() {
