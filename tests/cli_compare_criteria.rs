@@ -79,3 +79,50 @@ fn muscle_criteria_on_a_torque_driven_scenario_and_unknown_names_are_usage_error
         assert!(stderr.contains(says), "{criteria}: {stderr}");
     }
 }
+
+/// `dmocc solve --criterion` on a muscle-driven scenario: a muscle criterion is solved
+/// (the file names it), a torque criterion solves the torque-driven skeleton, and options
+/// the muscle-driven solve does not honour are refused (exit 2) instead of being ignored.
+#[test]
+fn a_muscle_solve_takes_its_criteria_and_refuses_what_it_cannot_honour() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("solve_criteria_muscles");
+    let _ = std::fs::remove_dir_all(&out);
+    let solve = |extra: &[&str], folder: &str| {
+        Command::new(EXE)
+            .args(["solve", &scenario("index_finger_muscles.toml")])
+            .args(["--intervals", "12", "--quiet", "--out"])
+            .arg(out.join(folder))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (criterion, muscles) in [("min_activation", true), ("min_effort", false)] {
+        let o = solve(&["--criterion", criterion], criterion);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let f =
+            dmocc::report::SolutionFile::read(&out.join(criterion).join("solution.json")).unwrap();
+        assert_eq!(f.criterion, criterion);
+        assert_eq!(f.status, "Solve_Succeeded");
+        assert_eq!(f.muscles.is_some(), muscles, "{criterion}");
+    }
+    for flag in [
+        &["--warm-start", "x.json"][..],
+        &["--refine"],
+        &["--starts", "3"],
+        &["--write-guess"],
+    ] {
+        let o = solve(flag, "refused");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag:?}: {stderr}");
+        assert!(
+            stderr.contains("not supported on a muscle-driven scenario"),
+            "{stderr}"
+        );
+        assert!(!out.join("refused").exists(), "{flag:?} wrote files");
+    }
+}

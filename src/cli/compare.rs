@@ -36,7 +36,7 @@ pub struct CompareArgs {
 
 /// A name `--criteria` takes: a criterion of dmocc's (as `--criterion`), or one of the
 /// muscle-driven comparison's criteria ([`super::muscles::COMPARED`]).
-fn compared_criterion_arg(s: &str) -> Result<String, String> {
+pub(super) fn compared_criterion_arg(s: &str) -> Result<String, String> {
     if super::muscles::COMPARED.iter().any(|c| c.0 == s) {
         return Ok(s.to_string());
     }

@@ -120,7 +120,7 @@ pub struct Overrides {
     intervals: Option<usize>,
     /// Number of starts of the multi-start (overrides solver.starts; 1 to 10000).
     #[arg(long, value_parser = starts_arg)]
-    starts: Option<usize>,
+    pub(super) starts: Option<usize>,
     /// Do not show progress.
     #[arg(long, short)]
     quiet: bool,

@@ -61,6 +61,19 @@ pub fn with_muscle_criterion(
     q
 }
 
+/// The muscle-driven problem of a compared criterion's name ([`COMPARED`]), if it is one.
+pub fn compared_problem(p: &MuscleDrivenProblem, name: &str) -> Option<MuscleDrivenProblem> {
+    COMPARED
+        .iter()
+        .find(|c| c.0 == name)
+        .map(|&(_, torque, quantity, weight)| with_muscle_criterion(p, torque, quantity, weight))
+}
+
+/// Whether `name` is one of the muscle criteria of [`COMPARED`].
+pub fn is_compared(name: &str) -> bool {
+    COMPARED.iter().any(|c| c.0 == name)
+}
+
 /// Solves and writes DIR/solution.json and trajectory.csv; returns the file written.
 pub fn solve_and_write(
     s: &Scenario,
@@ -138,9 +151,18 @@ pub fn fibre_ranges(sol: &MuscleSolution) -> (f64, f64, f64, f64) {
     r
 }
 
-/// `dmocc solve` on a muscle-driven scenario.
-pub fn solve(s: &Scenario, p: &MuscleDrivenProblem, out: Option<PathBuf>, quiet: bool) -> u8 {
-    let name = p.criterion_name();
+/// `dmocc solve` on a muscle-driven scenario, with the scenario's criterion or the one
+/// of [`COMPARED`] named `chosen`.
+pub fn solve(
+    s: &Scenario,
+    p: &MuscleDrivenProblem,
+    chosen: Option<&str>,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> u8 {
+    let chosen_problem = chosen.and_then(|c| compared_problem(p, c));
+    let p = chosen_problem.as_ref().unwrap_or(p);
+    let name = chosen.map_or_else(|| p.criterion_name(), str::to_string);
     let dir = out.unwrap_or_else(|| super::default_out(&s.name).join(&name));
     install_interrupt_handler();
     match solve_and_write(s, p, &dir, &name, quiet) {

@@ -11,8 +11,11 @@ pub struct SolveArgs {
     /// The scenario file (TOML).
     scenario: PathBuf,
     /// Solve this criterion instead of the scenario's (min_effort, min_torque_change,
-    /// min_kinetic_energy, min_jerk, min_angular_jerk, min_jerk_interior).
-    #[arg(long, value_parser = super::criterion_arg)]
+    /// min_kinetic_energy, min_jerk, min_angular_jerk, min_jerk_interior; on a
+    /// muscle-driven scenario also min_excitation, min_activation, min_jerk+10min_excitation,
+    /// min_kinetic_energy+1e-4min_excitation, while a torque criterion there solves the
+    /// torque-driven skeleton).
+    #[arg(long, value_parser = super::compare::compared_criterion_arg)]
     criterion: Option<String>,
     /// Output folder (default out/<scenario name>).
     #[arg(long)]
@@ -48,17 +51,66 @@ pub struct SolveArgs {
     jobs: super::jobs::JobsArgs,
 }
 
+/// The first option given that a muscle-driven solve does not honour.
+fn unsupported_on_muscles(a: &SolveArgs) -> Option<&'static str> {
+    [
+        (a.warm_start.is_some(), "--warm-start"),
+        (a.refine.is_some(), "--refine"),
+        (a.write_guess, "--write-guess"),
+        (a.write_nlp, "--write-nlp"),
+        (a.write_timings, "--write-timings"),
+        (
+            a.overrides.starts.is_some_and(|k| k > 1),
+            "--starts above 1",
+        ),
+    ]
+    .into_iter()
+    .find_map(|(given, flag)| given.then_some(flag))
+}
+
 /// Runs `dmocc solve`.
 pub fn run(a: SolveArgs) -> u8 {
-    let s = match load(&a.scenario, a.criterion.as_deref(), &a.overrides) {
+    let muscle_criterion = a
+        .criterion
+        .as_deref()
+        .filter(|c| super::muscles::is_compared(c));
+    let torque_criterion = a
+        .criterion
+        .as_deref()
+        .filter(|_| muscle_criterion.is_none());
+    let s = match load(&a.scenario, torque_criterion, &a.overrides) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return exit::INPUT;
         }
     };
-    if let Some(p) = &s.muscles {
-        return super::muscles::solve(&s, p, a.out.clone(), a.overrides.quiet);
+    match (&s.muscles, muscle_criterion) {
+        (Some(p), _) if torque_criterion.is_none() => {
+            if let Some(flag) = unsupported_on_muscles(&a) {
+                eprintln!(
+                    "error: {flag} is not supported on a muscle-driven scenario ({}); leave it out",
+                    a.scenario.display()
+                );
+                return exit::USAGE;
+            }
+            return super::muscles::solve(
+                &s,
+                p,
+                muscle_criterion,
+                a.out.clone(),
+                a.overrides.quiet,
+            );
+        }
+        (None, Some(m)) => {
+            eprintln!(
+                "error: --criterion {m}: a muscle criterion, and {} has no [muscles] table",
+                a.scenario.display()
+            );
+            return exit::USAGE;
+        }
+        // A torque criterion on a muscle-driven scenario solves its torque-driven skeleton.
+        _ => {}
     }
     let start = match &a.warm_start {
         Some(p) => match warm_start(&s, p) {
