@@ -1,28 +1,52 @@
 #!/usr/bin/env bash
 # Memory and time of dmocc against the number of bodies of a planar chain (chain.py):
-# `dmocc check` (model, NLP structure, inverse kinematics of the target) at N = 10 for
-# 10 .. 2000 bodies, and one-start solves of small chains at N = 10 and 50.
-# Peak RSS from GNU time (%M). Run after `cargo build --release`:
-#   bash benches/scale/run.sh [BODIES...]
+# `dmocc check` (model, reduced NLP structure, inverse kinematics of the target) and
+# one-start `dmocc solve` for 25 .. 200 bodies at N = 10 and 50, in both transcriptions
+# (`[solver] transcription = "reduced"` and `"redundant"`). Peak RSS from GNU time (%M);
+# a solve that exceeds TIMEOUT seconds (default 120) is reported as such.
+# Run after `cargo build --release`:
+#   bash benches/scale/run.sh                # the whole grid
+#   BODIES="25 50" NS="10" TRANSCRIPTIONS=reduced bash benches/scale/run.sh
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 bin="$here/../../target/release/dmocc"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-bodies=${*:-10 50 100 200 300}
-echo "| command | bodies | N | wall [s] | peak RSS [MiB] | result |"
-echo "|---|---|---|---|---|---|"
-for nb in $bodies; do
-    python3 "$here/chain.py" "$nb" 10 > "$tmp/c.toml"
-    /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" check "$tmp/c.toml" > "$tmp/out" 2>&1 || true
-    read -r wall kb < "$tmp/t"
-    echo "| check | $nb | 10 | $wall | $((kb / 1024)) | $(grep -o 'NLP: [0-9]* variables' "$tmp/out" || echo failed) |"
+bodies=${BODIES:-25 50 100 200}
+ns=${NS:-10 50}
+transcriptions=${TRANSCRIPTIONS:-reduced redundant}
+limit=${TIMEOUT:-120}
+scenario() { # bodies N transcription
+    python3 "$here/chain.py" "$1" "$2" | sed "s/^starts = 1$/starts = 1\ntranscription = \"$3\"/"
+}
+echo "| command | transcription | bodies | N | wall [s] | peak RSS [MiB] | result |"
+echo "|---|---|---|---|---|---|---|"
+for n in $ns; do
+    for nb in $bodies; do
+        scenario "$nb" "$n" reduced > "$tmp/c.toml"
+        /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" check "$tmp/c.toml" > "$tmp/out" 2>&1 || true
+        read -r wall kb < <(tail -n 1 "$tmp/t") || { wall="?"; kb=0; }
+        res=$(grep -o 'NLP: [0-9]* variables, [0-9]* constraints, [0-9]* Jacobian nonzeros' "$tmp/out" || head -c 300 "$tmp/out")
+        echo "| check | (reduced NLP) | $nb | $n | $wall | $((kb / 1024)) | $res |"
+    done
 done
-for spec in "10 10" "10 50" "20 50" "50 10" "100 10"; do
-    set -- $spec
-    python3 "$here/chain.py" "$1" "$2" > "$tmp/c.toml"
-    timeout 300 /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" -q > "$tmp/out" 2>&1 || true
-    read -r wall kb < "$tmp/t" || { wall="timeout (300)"; kb=0; }
-    res=$(grep -o 'Solve_[A-Za-z_]*\|iterations [0-9]*' "$tmp/out" | tr '\n' ' ' || true)
-    echo "| solve | $1 | $2 | $wall | $((kb / 1024)) | ${res:-failed} |"
+for tr in $transcriptions; do
+    for n in $ns; do
+        for nb in $bodies; do
+            scenario "$nb" "$n" "$tr" > "$tmp/c.toml"
+            rm -rf "$tmp/o"
+            set +e
+            timeout -s INT "$limit" /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" -q > "$tmp/out" 2>&1
+            rc=$?
+            set -e
+            read -r wall kb < <(tail -n 1 "$tmp/t") || { wall="?"; kb=0; }
+            if [ -f "$tmp/o/solution.json" ]; then
+                res=$(python3 -c "import json,sys; s=json.load(open(sys.argv[1])); print(s['status'] + ', ' + str(s['iterations']) + ' iterations, J = %.6e' % s['objective'])" "$tmp/o/solution.json")
+            else
+                res="no solution (exit $rc): $(grep -m1 -o 'error: .\{0,160\}' "$tmp/out" || true)"
+            fi
+            [ "$rc" -eq 124 ] || [ "$rc" -eq 130 ] && res="stopped at ${limit} s; $res"
+            echo "| solve | $tr | $nb | $n | $wall | $((kb / 1024)) | $res |"
+        done
+    done
 done

@@ -17,6 +17,13 @@ pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scena
         if !(4..=1_000_000).contains(&n) {
             return Err(format!("--intervals {n}: N must be between 4 and 1000000"));
         }
+        let estimate = scenario::limits::jacobian_estimate(&s.problem.system, n);
+        if estimate > scenario::limits::MAX_JACOBIAN_NONZEROS {
+            return Err(format!(
+                "--intervals {n}: the NLP would have about {estimate:.2e} Jacobian non-zeros, more than the limit {:.0e} (fix: use fewer intervals; docs/scale.md)",
+                scenario::limits::MAX_JACOBIAN_NONZEROS
+            ));
+        }
         s.problem.intervals = n;
         // The muscle-driven problem's skeleton too (it was converted before the override).
         if let Some(m) = s.muscles.as_mut() {

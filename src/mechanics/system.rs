@@ -135,17 +135,21 @@ impl MultibodySystem {
         }
         // Topological order: a joint after the joint of its parent body.
         let mut depth = vec![usize::MAX; joints.len()];
+        // on_chain[i] == j marks the joints met on j's walk to the base (O(depth) per joint).
+        let mut on_chain = vec![usize::MAX; joints.len()];
         for (j, depth_j) in depth.iter_mut().enumerate() {
             let mut chain = vec![j];
+            on_chain[j] = j;
             let mut current = j;
             while let Some(p) = joints[current].parent {
                 current = joint_of_body[p];
-                if chain.contains(&current) || chain.len() > joints.len() {
+                if on_chain[current] == j || chain.len() > joints.len() {
                     return Err(SystemError::Cycle {
                         body: bodies[p].name.clone(),
                     });
                 }
                 chain.push(current);
+                on_chain[current] = j;
             }
             *depth_j = chain.len();
         }
@@ -157,19 +161,16 @@ impl MultibodySystem {
             dof_offset.push(offset);
             offset += joint.kind.dofs();
         }
+        // Body k belongs to the subtree of every joint on its path to the base (bodies in
+        // increasing order in every list; O(bodies x depth)).
         let mut subtree = vec![Vec::new(); joints.len()];
-        for (j, tree) in subtree.iter_mut().enumerate() {
-            for (k, &jk) in joint_of_body.iter().enumerate() {
-                let mut current = jk;
-                loop {
-                    if current == j {
-                        tree.push(k);
-                        break;
-                    }
-                    match joints[current].parent {
-                        Some(p) => current = joint_of_body[p],
-                        None => break,
-                    }
+        for (k, &jk) in joint_of_body.iter().enumerate() {
+            let mut current = jk;
+            loop {
+                subtree[current].push(k);
+                match joints[current].parent {
+                    Some(p) => current = joint_of_body[p],
+                    None => break,
                 }
             }
         }

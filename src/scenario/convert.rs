@@ -216,6 +216,16 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             "add at least one [[bodies]] entry",
         ));
     }
+    if spec.bodies.len() > super::limits::MAX_BODIES {
+        return Err(ctx.err(
+            "bodies",
+            format!("{} bodies are too many", spec.bodies.len()),
+            format!(
+                "use at most {} bodies (docs/scale.md)",
+                super::limits::MAX_BODIES
+            ),
+        ));
+    }
     let mut bodies = Vec::new();
     let mut ends = Vec::new();
     for (k, b) in spec.bodies.iter().enumerate() {
@@ -502,6 +512,7 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
             format!("use at most {MAX_INTERVALS} intervals"),
         ));
     }
+    nlp_size(&ctx, &system, spec.time.intervals)?;
     let max_step = step_bound(&ctx, &spec.time.max_step_deg)?;
     let momentum =
         |field: &str, m: &Option<MomentumSpec>| -> Result<Option<Vec<f64>>, ScenarioError> {
@@ -1364,5 +1375,35 @@ fn step_bound(
         Some(StepBoundSpec::Degrees(v)) => {
             Err(ctx.err("time.max_step_deg", format!("{v} deg is out of range"), fix))
         }
+    }
+}
+
+/// Refuses an NLP whose estimated Jacobian exceeds [`super::limits::MAX_JACOBIAN_NONZEROS`]
+/// (before the transcription allocates it), naming `time.intervals` when fewer intervals
+/// would do and `joints` otherwise.
+fn nlp_size(ctx: &Ctx, system: &MultibodySystem, n: usize) -> Result<(), ScenarioError> {
+    use super::limits::{coupled_pairs, jacobian_estimate, MAX_JACOBIAN_NONZEROS};
+    let estimate = jacobian_estimate(system, n);
+    if estimate <= MAX_JACOBIAN_NONZEROS {
+        return Ok(());
+    }
+    let message = format!(
+        "N = {n} intervals with {} degrees of freedom give about {estimate:.2e} Jacobian non-zeros, more than the limit {MAX_JACOBIAN_NONZEROS:.0e} (4 N c with c = {:.3e} coupled coordinate pairs per node: a chain couples every joint with every other)",
+        system.dofs(),
+        coupled_pairs(system)
+    );
+    let largest = (MAX_JACOBIAN_NONZEROS / jacobian_estimate(system, 1)).floor() as usize;
+    if largest >= 4 {
+        Err(ctx.err(
+            "time.intervals",
+            message,
+            format!("use at most {largest} intervals for this model (docs/scale.md)"),
+        ))
+    } else {
+        Err(ctx.err(
+            "joints",
+            message,
+            "use fewer bodies or a shallower tree (docs/scale.md)",
+        ))
     }
 }

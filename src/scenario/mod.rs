@@ -66,6 +66,7 @@ pub mod convert;
 pub mod error;
 mod exact;
 pub mod input;
+pub mod limits;
 pub mod muscles;
 pub mod overrides;
 pub mod probe;
