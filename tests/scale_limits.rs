@@ -17,6 +17,17 @@ fn tree(nb: usize, n: usize, parent: impl Fn(usize) -> Option<usize>) -> String 
     s
 }
 
+/// The error of a refused scenario.
+fn refused(text: &str, file: &str) -> String {
+    match parse(text, file) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("{file} was accepted"),
+    }
+}
+
+/// Link k's parent link (None: the base).
+type Parent = Box<dyn Fn(usize) -> Option<usize>>;
+
 fn chain(nb: usize, n: usize) -> String {
     tree(nb, n, |k| k.checked_sub(1))
 }
@@ -47,7 +58,7 @@ fn brute_force_pairs(parent: &[Option<usize>]) -> f64 {
 fn coupling_matches_its_definition_on_chains_and_branched_trees() {
     // A chain: every pair couples (c = d^2); a star: only the diagonal (c = d); a binary
     // tree and a two-branch tree in between.
-    let shapes: Vec<(usize, Box<dyn Fn(usize) -> Option<usize>>)> = vec![
+    let shapes: Vec<(usize, Parent)> = vec![
         (12, Box::new(|k: usize| k.checked_sub(1))),
         (12, Box::new(|_| None)),
         (
@@ -91,20 +102,14 @@ fn coupling_matches_its_definition_on_chains_and_branched_trees() {
 #[test]
 fn a_long_chain_is_refused_at_its_joints_and_many_intervals_at_time_intervals() {
     // 2000 links: even N = 4 exceeds the limit, so the fix is fewer bodies.
-    let e = parse(&chain(2000, 10), "big.toml")
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = refused(&chain(2000, 10), "big.toml");
     assert!(e.starts_with("big.toml:"), "{e}");
     assert!(
         e.contains("field `joints`") && e.contains("Jacobian non-zeros"),
         "{e}"
     );
     // 100 links at N = 5000: at most MAX / (4 c) = 1250 intervals.
-    let e = parse(&chain(100, 5000), "long.toml")
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = refused(&chain(100, 5000), "long.toml");
     let largest = (MAX_JACOBIAN_NONZEROS / 4e4).floor() as usize;
     assert!(e.contains("field `time.intervals`"), "{e}");
     assert!(
@@ -117,10 +122,7 @@ fn a_long_chain_is_refused_at_its_joints_and_many_intervals_at_time_intervals() 
 
 #[test]
 fn too_many_bodies_are_refused_before_the_system_is_built() {
-    let e = parse(&tree(5001, 10, |_| None), "many.toml")
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = refused(&tree(5001, 10, |_| None), "many.toml");
     assert!(
         e.contains("field `bodies`") && e.contains("5001 bodies"),
         "{e}"
