@@ -36,7 +36,7 @@ for tr in $transcriptions; do
             scenario "$nb" "$n" "$tr" > "$tmp/c.toml"
             rm -rf "$tmp/o"
             set +e
-            timeout -s INT "$limit" /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" -q > "$tmp/out" 2>&1
+            timeout -s INT -k 30 "$limit" /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" -q > "$tmp/out" 2>&1
             rc=$?
             set -e
             read -r wall kb < <(tail -n 1 "$tmp/t") || { wall="?"; kb=0; }
@@ -45,7 +45,7 @@ for tr in $transcriptions; do
             else
                 res="no solution (exit $rc): $(grep -m1 -o 'error: .\{0,160\}' "$tmp/out" || true)"
             fi
-            [ "$rc" -eq 124 ] || [ "$rc" -eq 130 ] && res="stopped at ${limit} s; $res"
+            [ "$rc" -eq 124 ] || [ "$rc" -eq 130 ] || [ "$rc" -eq 137 ] && res="stopped at ${limit} s; $res"
             echo "| solve | $tr | $nb | $n | $wall | $((kb / 1024)) | $res |"
         done
     done
