@@ -99,6 +99,7 @@ pub mod kkt_check;
 pub mod lifted_jerk;
 pub mod multistart;
 pub mod muscle_driven;
+mod null_space_derivatives;
 pub mod numbers;
 pub mod problem;
 pub mod quality;

@@ -28,6 +28,7 @@
 //! evaluated on q itself: min_effort, min_torque_change, min_jerk, min_jerk_interior.
 use super::criteria::Context;
 use super::iterate::{momentum_term, Iterate};
+use super::null_space_derivatives::NullSpaceDerivatives;
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::rotation_steps::{self, RotationStepRow};
 use super::variables::{GradientSink, HessianSink, Var};
@@ -86,8 +87,8 @@ pub struct RedundantTranscription {
     constraint_count: usize,
     /// d^2 g_r/dq^2 for every row r of g, as (a, b, value) with a >= b.
     g_second: Vec<Vec<(usize, usize, f64)>>,
-    /// d^2 P_ki/dq_a dq_b (constant), as (a, b, k, i, value) with a >= b.
-    p_second: Vec<(usize, usize, usize, usize, f64)>,
+    /// dP/dq at q_0 and the constant d^2 P_ki/dq_a dq_b (a >= b), as sparse lists.
+    p_derivatives: NullSpaceDerivatives,
     jacobian_structure: Vec<(usize, usize)>,
     hessian_structure: Vec<(usize, usize)>,
     hessian_index: HashMap<(usize, usize), usize>,
@@ -249,6 +250,7 @@ impl RedundantTranscription {
         row += rotation_rows.len();
         let q0 = system.configuration_of(&problem.initial.u);
         let (g_second, p_second) = second_derivatives(system, &q0);
+        let p_derivatives = NullSpaceDerivatives::new(system, &q0, p_second);
         let mut t = RedundantTranscription {
             dynamics: ReducedDynamics::new(system),
             nq,
@@ -262,7 +264,7 @@ impl RedundantTranscription {
             rotation_rows,
             constraint_count: row,
             g_second,
-            p_second,
+            p_derivatives,
             jacobian_structure: Vec::new(),
             hessian_structure: Vec::new(),
             hessian_index: HashMap::new(),
@@ -483,20 +485,6 @@ impl RedundantTranscription {
         y
     }
 
-    /// P(q) and its first derivatives along every coordinate (by dual numbers).
-    fn null_space_with_derivatives(&self, q: &[f64]) -> (DMatrix<f64>, Vec<DMatrix<f64>>) {
-        let system = &self.problem.system;
-        let mut qd: Vec<Dual64> = q.iter().map(|&v| Dual64::from(v)).collect();
-        let p = system.null_space(q);
-        let mut dp = Vec::with_capacity(self.nq);
-        for a in 0..self.nq {
-            qd[a].eps = 1.0;
-            dp.push(system.null_space(&qd).map(|v| v.eps));
-            qd[a].eps = 0.0;
-        }
-        (p, dp)
-    }
-
     fn row_scale(&self, row: usize) -> f64 {
         if row < self.m * self.problem.intervals {
             return 1.0;
@@ -528,8 +516,12 @@ impl RedundantTranscription {
         }
         for rows in &self.dynamics_rows {
             let q = it.nodes[rows.node].q.as_slice();
-            let (p, dp) = self.null_space_with_derivatives(q);
+            let p = system.null_space(q);
             let y = self.bracket(rows, it);
+            // dpy(a, i) = (dP/dq_a^T y)_i.
+            let mut dpy = DMatrix::zeros(nq, d);
+            self.p_derivatives
+                .transpose_times(q, y.as_slice(), &mut dpy);
             for &(z, alpha) in &rows.term.mass {
                 let k = (rows.node as isize + z) as usize;
                 if k == 0 {
@@ -539,7 +531,7 @@ impl RedundantTranscription {
                     for a in 0..nq {
                         let mut v = alpha * p[(a, i)] * self.dynamics.mass[a];
                         if z == 0 {
-                            v += dp[a].column(i).dot(&y);
+                            v += dpy[(a, i)];
                         }
                         emit(rows.first_row + i, self.q_index(k, a), v);
                     }
@@ -621,13 +613,14 @@ impl RedundantTranscription {
             let y = self.bracket(rows, it);
             let own = rows.node;
             if own >= 1 {
-                for &(a, b, k, i, v) in &self.p_second {
+                for &(a, b, k, i, v) in self.p_derivatives.second() {
                     sink.add(self.q_index(own, a), self.q_index(own, b), v * y[k] * mu[i]);
                 }
             }
-            let (_, dp) = self.null_space_with_derivatives(it.nodes[own].q.as_slice());
-            // Ds[:, a] = dP/dq_a mu.
-            let ds: Vec<DVector<f64>> = dp.iter().map(|m| m * &mu).collect();
+            // ds(a, b) = (dP/dq_a mu)_b.
+            let mut ds = DMatrix::zeros(self.nq, self.nq);
+            self.p_derivatives
+                .times(it.nodes[own].q.as_slice(), mu.as_slice(), &mut ds);
             for &(z, alpha) in &rows.term.mass {
                 let other = (own as isize + z) as usize;
                 if own == 0 || other == 0 {
@@ -636,8 +629,9 @@ impl RedundantTranscription {
                 // d^2/dq_n,a dq_{n+z},b = alpha M_bb Ds_b(a). On the diagonal block (z = 0) the
                 // entry (a, b) also receives alpha M_aa Ds_a(b): both ordered pairs land on
                 // the same lower-triangle entry, and a = b twice.
-                for (a, ds_a) in ds.iter().enumerate() {
-                    for (b, &ds_ab) in ds_a.iter().enumerate() {
+                for a in 0..self.nq {
+                    for b in 0..self.nq {
+                        let ds_ab = ds[(a, b)];
                         let v = alpha * self.dynamics.mass[b] * ds_ab;
                         if z == 0 {
                             let v = if a == b { 2.0 * v } else { v };
