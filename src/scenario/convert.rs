@@ -1296,6 +1296,14 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
             "print_level" => s.print_level.is_some(),
             _ => false,
         };
+        if matches!(name.as_str(), "output_file" | "option_file_name") {
+            return Err(ctx.err(
+                field,
+                "makes Ipopt write or read a file of its own, outside dmocc's output folder"
+                    .to_string(),
+                "leave it out: dmocc writes Ipopt's iteration history into solution.json, and every option goes into [solver.options]",
+            ));
+        }
         if dedicated {
             return Err(ctx.err(
                 field,
