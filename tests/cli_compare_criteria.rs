@@ -62,6 +62,11 @@ fn muscle_criteria_on_a_torque_driven_scenario_and_unknown_names_are_usage_error
             "no [muscles] table",
         ),
         ("two_link_arm.toml", "min_nothing", "not a criterion"),
+        (
+            "two_link_arm.toml",
+            "min_effort,min_jerk,min_effort",
+            "twice",
+        ),
     ] {
         let o = Command::new(EXE)
             .args([

@@ -186,3 +186,37 @@ fn trajectory_header_is_valid_csv_with_units() {
     let row = csv.lines().nth(1).unwrap();
     assert_eq!(width, row.split(',').count(), "{header}\n{row}");
 }
+
+/// A redundant transcription's solution is not replayed as joint torques (its controls act
+/// on the bodies): simulate refuses it with exit 1 and says why, instead of replaying a
+/// different motion with exit 0.
+#[test]
+fn simulate_refuses_a_redundant_solutions_controls() {
+    let dir = fresh("simulate_redundant");
+    let scenario = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/free_body_reorientation.toml");
+    let s = scenario.to_str().unwrap();
+    let o = run_in(
+        &dir,
+        &["solve", s, "--intervals", "10", "--quiet", "--out", "o"],
+    );
+    assert!(dir.join("o/solution.json").exists(), "{}", err(&o));
+    let o = run_in(
+        &dir,
+        &[
+            "simulate",
+            s,
+            "--torques",
+            "o/solution.json",
+            "--out",
+            "sim",
+        ],
+    );
+    assert_eq!(code(&o), Some(1), "{}", err(&o));
+    assert!(
+        err(&o).contains("transcription = \"redundant\""),
+        "{}",
+        err(&o)
+    );
+    assert!(!dir.join("sim").exists());
+}

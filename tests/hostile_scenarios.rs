@@ -89,8 +89,14 @@ fn ipopt_options_are_checked_against_ipopt() {
         ("max_cpu_time = \"soon\"", "solver.options.max_cpu_time"),
         ("mu_init = -1.0", "solver.options.mu_init"),
         // Options that make Ipopt write or read files outside the output folder.
-        ("output_file = \"/tmp/escape.txt\"", "solver.options.output_file"),
-        ("option_file_name = \"../ipopt.opt\"", "solver.options.option_file_name"),
+        (
+            "output_file = \"/tmp/escape.txt\"",
+            "solver.options.output_file",
+        ),
+        (
+            "option_file_name = \"../ipopt.opt\"",
+            "solver.options.option_file_name",
+        ),
     ] {
         let text = format!("{}\n[solver.options]\n{entry}\n", finger(&[]));
         let e = scenario::parse(&text, "x.toml").unwrap_err();

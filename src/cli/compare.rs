@@ -64,6 +64,16 @@ pub fn run(a: CompareArgs) -> u8 {
             return exit::INPUT;
         }
     };
+    if let Some(list) = &a.criteria {
+        if let Some(twice) = list
+            .iter()
+            .enumerate()
+            .find_map(|(i, c)| list[..i].contains(c).then_some(c))
+        {
+            eprintln!("error: --criteria names {twice} twice: give each criterion once");
+            return exit::USAGE;
+        }
+    }
     let muscle_names: Vec<&str> = super::muscles::COMPARED.iter().map(|c| c.0).collect();
     if let Some(p) = &base.muscles {
         let dir = a

@@ -34,7 +34,7 @@ pub struct JobsArgs {
     #[arg(long, value_name = "K", default_value_t = 3, value_parser = agree_arg)]
     early_stop: usize,
     /// Try every start (no early stop).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "early_stop")]
     no_early_stop: bool,
 }
 

@@ -137,6 +137,14 @@ pub fn run(a: SimulateArgs) -> u8 {
             return exit::INPUT;
         }
     };
+    let redundant = s.options.transcription == dmocc::ocp::solve::TranscriptionKind::Redundant;
+    if redundant && a.torques.extension().is_some_and(|e| e == "json") {
+        eprintln!(
+            "error: {}: [solver] transcription = \"redundant\": its solutions' controls act on the bodies (P B tau on the directors), not as the joint torques that simulate replays; the solution's own replay is its quality section (quality.replay), or solve with transcription = \"reduced\" to replay joint torques",
+            a.scenario.display()
+        );
+        return exit::INPUT;
+    }
     let d = s.problem.dofs();
     let Torques { tau, reference } = match read_torques(&a.torques, d) {
         Ok(t) => t,
