@@ -44,6 +44,11 @@ fn bad_muscle_input_names_file_line_field_and_fix() {
             "muscles[0].max_isometric_force",
         ),
         (
+            "max_isometric_force = 197.3",
+            "max_isometric_force = 1e308",
+            "muscles[0].max_isometric_force",
+        ),
+        (
             "optimal_fibre_length = 0.0749",
             "optimal_fibre_length = 0.0",
             "muscles[0].optimal_fibre_length",

@@ -407,7 +407,7 @@ impl Transcription {
             (
                 "the reference torque",
                 s.reference_torque,
-                "masses (density or mass) and gravity",
+                "masses (density or mass), gravity, or the joints' stiffness and damping",
                 lo,
                 hi,
             ),

@@ -97,15 +97,18 @@ fn err(
     ScenarioError::invalid(file, field, format!("{message} (fix: {fix})"))
 }
 
+/// A positive number inside [`crate::ocp::problem::SCALE_RANGE`], where the scaled NLP
+/// is representable (forces, lengths and their products stay finite).
 fn positive(file: &str, field: String, v: f64) -> Result<f64, ScenarioError> {
-    if v.is_finite() && v > 0.0 {
+    let (lo, hi) = crate::ocp::problem::SCALE_RANGE;
+    if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(v)
     } else {
         Err(err(
             file,
             field,
-            format!("must be a positive finite number, got {v}"),
-            "give a number > 0",
+            format!("must be a positive number in [{lo:e}, {hi:e}], got {v}"),
+            "give a number > 0 of a size the NLP can represent",
         ))
     }
 }
