@@ -309,3 +309,24 @@ fn every_writer_reads_back_after_an_evaluation_error() {
         SolutionFile::read(&p.join("solution.json")).unwrap();
     }
 }
+
+/// `plot` of a solution whose criterion name is 10,000 characters long writes files with
+/// short names (the name shortened with a hash), and `plot` of a CSV table says that it
+/// draws solution files.
+#[test]
+fn plot_shortens_long_names_and_names_what_it_reads() {
+    let dir = fresh("plot_names");
+    let (_, mut v) = documented();
+    v["criterion"] = json!("c".repeat(10_000));
+    std::fs::write(dir.join("long.json"), v.to_string()).unwrap();
+    let o = run_in(&dir, &["plot", "long.json", "--out", "pl"]);
+    assert!(matches!(code(&o), Some(0) | Some(10)), "{}", err(&o));
+    for f in files_below(&dir.join("pl")) {
+        let name = f.file_name().unwrap().to_string_lossy().len();
+        assert!(name <= 100, "{} characters: {}", name, f.display());
+    }
+    std::fs::write(dir.join("trajectory.csv"), "t,u0\n0,0\n").unwrap();
+    let o = run_in(&dir, &["plot", "trajectory.csv", "--out", "pl2"]);
+    assert_eq!(code(&o), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("plot draws solution files"), "{}", err(&o));
+}

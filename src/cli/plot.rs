@@ -18,6 +18,16 @@ pub struct PlotArgs {
 pub fn run(a: PlotArgs) -> u8 {
     let mut files = Vec::new();
     for path in &a.solutions {
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+        {
+            eprintln!(
+                "error: {}: plot draws solution files (solution.json, as solve, compare and sweep write them), not a CSV table such as simulate's trajectory.csv",
+                path.display()
+            );
+            return exit::INPUT;
+        }
         match SolutionFile::read(path) {
             Ok(f) => files.push(f),
             Err(e) => {

@@ -249,7 +249,8 @@ pub fn figures(solutions: &[SolutionFile]) -> Result<Vec<(String, String, String
 }
 
 fn file_safe(name: &str) -> String {
-    name.chars()
+    let s: String = name
+        .chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
                 c
@@ -257,7 +258,17 @@ fn file_safe(name: &str) -> String {
                 '_'
             }
         })
-        .collect()
+        .collect();
+    // File systems allow 255 bytes: long names keep 40 characters and a hash of the whole,
+    // so that distinct names stay distinct.
+    if s.len() > 64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        name.hash(&mut h);
+        format!("{}_{:016x}", &s[..40], h.finish())
+    } else {
+        s
+    }
 }
 
 /// Strips an XML declaration (plotters writes none; kept for foreign SVGs) so the SVG can
