@@ -14,11 +14,14 @@
 
 pub mod factor;
 pub mod ffi;
+pub mod front;
 pub mod ldl;
 pub mod ma27;
+pub mod multifrontal;
 pub mod ordering;
 pub mod pattern;
 pub mod scaling;
+pub mod supernodes;
 pub mod workspace;
 
 pub use factor::Factor;

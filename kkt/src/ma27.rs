@@ -21,6 +21,7 @@ use crate::factor;
 use crate::ldl::PivotTests;
 use crate::ordering;
 use crate::pattern::Triplets;
+use crate::supernodes::Tree;
 use crate::workspace;
 
 /// Length of ICNTL.
@@ -131,12 +132,9 @@ pub fn analyse(
         Some(order) => order,
         None => ordering::amd_order(&t),
     };
-    let inverse = ordering::inverse(&order);
-    let zeros = vec![0.0; irn.len()];
-    let b = crate::pattern::upper_csc(&t, &inverse, &zeros);
-    let s = crate::ldl::Symbolic::new(&b);
-    let lnz = s.lnz();
-    order_to_ikeep(&order, ikeep);
+    let tree = Tree::new(&t, &order);
+    let lnz = tree.lnz();
+    order_to_ikeep(&tree.order, ikeep);
     if t.out_of_range > 0 {
         info[0] = 1;
         info[1] = t.out_of_range as i32;
@@ -149,13 +147,13 @@ pub fn analyse(
     info[5] = liw;
     info[6] = lnz as i32 + n as i32;
     info[7] = liw;
-    let ops =
-        s.lp.windows(2)
-            .map(|w| {
-                let c = (w[1] - w[0]) as f64;
-                c * (c + 3.0) / 2.0
-            })
-            .sum();
+    let ops = (0..tree.len())
+        .map(|s| {
+            let c = (tree.first[s + 1] - tree.first[s]) as f64;
+            let m = c + tree.rows[s].len() as f64;
+            c * m * m
+        })
+        .sum();
     Analysis {
         nsteps: n as i32,
         ops,
@@ -187,9 +185,9 @@ pub fn factorise(
     let t = Triplets::new(n, irn, icn);
     let order = order_from_ikeep(n, ikeep).unwrap_or_else(|| ordering::amd_order(&t));
     let f = factor::factorize(&t, &a[..nz], order, tests(cntl));
-    let lnz = f.symbolic.lnz();
+    let lnz = f.lnz();
     let (la, liw) = (workspace::la_needed(n, lnz), workspace::liw_needed(n, lnz));
-    order_to_ikeep(&f.order, ikeep);
+    order_to_ikeep(&f.static_order, ikeep);
     if iw.len() < liw {
         info[0] = -3;
         info[1] = liw as i32;
@@ -207,7 +205,7 @@ pub fn factorise(
     }
     info[8] = la as i32;
     info[9] = liw as i32;
-    info[13] = 0;
+    info[13] = f.blocks.two_by_two as i32;
     info[14] = f.negative as i32;
     n as i32
 }

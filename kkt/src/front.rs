@@ -1,0 +1,242 @@
+//! Partial LDL^T of one dense frontal matrix with threshold pivoting by
+//! 1x1 and 2x2 pivots (Duff and Reid's MA27 tests).
+//!
+//! The front `F` (order m, stored full, column-major) has its first `nfs`
+//! rows fully summed. Pivots are chosen among them: a 1x1 pivot `f_cc` is
+//! accepted when `|f_cc| >= u max_{i != c} |f_ic|`; otherwise a 2x2 pivot
+//! `P = [f_cc f_cr; f_rc f_rr]` with `r` the largest entry of column c in
+//! the fully summed part is accepted when
+//! `|P^{-1}| [max_{i != c,r} |f_ic|, max_{i != c,r} |f_ir|]^T <= [1/u, 1/u]^T`
+//! (the growth of every entry of `L` is then at most 1/u). After each pivot
+//! the Schur complement `F_22 - F_21 P^{-1} F_12` replaces the remaining
+//! rows. Fully summed rows that find no acceptable pivot are *delayed*:
+//! they leave the front in its contribution block and become fully summed
+//! in the parent. In a root front (no parent) the test is dropped (`u =
+//! 0`) and rows whose remaining entries are all below the zero-pivot
+//! threshold are zero pivots: the matrix is rank deficient.
+
+/// One pivot block: the rows (global numbering) of `L`'s columns and `D`.
+#[derive(Debug, Clone)]
+pub struct Pivot {
+    /// Global index of each pivot row (1 or 2).
+    pub index: [usize; 2],
+    /// 1 or 2 (0: a zero pivot, skipped).
+    pub size: usize,
+    /// `D`: `[d11, d21, d22]`.
+    pub d: [f64; 3],
+    /// `L`'s entries below the block: (global row, l_1, l_2).
+    pub l: Vec<(usize, f64, f64)>,
+}
+
+/// A dense frontal matrix with the global index of each row.
+pub struct Front {
+    /// Order.
+    pub m: usize,
+    /// Column-major entries, `m * m`.
+    pub f: Vec<f64>,
+    /// Global index of each row.
+    pub index: Vec<usize>,
+}
+
+impl Front {
+    /// A zero front on the rows `index`.
+    pub fn new(index: Vec<usize>) -> Front {
+        let m = index.len();
+        Front {
+            m,
+            f: vec![0.0; m * m],
+            index,
+        }
+    }
+
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.f[i + j * self.m]
+    }
+
+    /// Adds `v` to entries (i, j) and (j, i).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let m = self.m;
+        self.f[i + j * m] += v;
+        if i != j {
+            self.f[j + i * m] += v;
+        }
+    }
+
+    fn swap(&mut self, p: usize, q: usize) {
+        if p == q {
+            return;
+        }
+        let m = self.m;
+        for j in 0..m {
+            self.f.swap(p + j * m, q + j * m);
+        }
+        for i in 0..m {
+            self.f.swap(i + p * m, i + q * m);
+        }
+        self.index.swap(p, q);
+    }
+
+    /// `max |f_ic|` over the rows `i >= k` other than `c` and `skip`.
+    fn colmax(&self, k: usize, c: usize, skip: usize) -> f64 {
+        let col = &self.f[c * self.m..(c + 1) * self.m];
+        let mut best = 0.0f64;
+        for (i, &v) in col.iter().enumerate().skip(k) {
+            if i != c && i != skip {
+                best = best.max(v.abs());
+            }
+        }
+        best
+    }
+
+    /// The row `r` in `k..nfs`, `r != c`, with the largest `|f_rc|`.
+    fn best_partner(&self, k: usize, nfs: usize, c: usize) -> Option<usize> {
+        (k..nfs)
+            .filter(|&r| r != c)
+            .max_by(|&a, &b| self.at(a, c).abs().total_cmp(&self.at(b, c).abs()))
+    }
+
+    /// The pivot (1x1 `(c, c)` or 2x2 `(c, r)`) chosen at step k, if one
+    /// passes the threshold `u` and the zero-pivot threshold `tiny`.
+    fn choose(&self, k: usize, nfs: usize, u: f64, tiny: f64) -> Option<(usize, Option<usize>)> {
+        for c in k..nfs {
+            let acc = self.at(c, c).abs();
+            let cmax = self.colmax(k, c, usize::MAX);
+            if acc > tiny && acc >= u * cmax {
+                return Some((c, None));
+            }
+            let Some(r) = self.best_partner(k, nfs, c) else {
+                continue;
+            };
+            let (a, b, d) = (self.at(c, c), self.at(r, c), self.at(r, r));
+            let det = a * d - b * b;
+            if b.abs() <= tiny || det.abs() <= tiny * b.abs() || !det.is_finite() {
+                continue;
+            }
+            let (mc, mr) = (self.colmax(k, c, r), self.colmax(k, r, c));
+            let bound = if u > 0.0 { det.abs() / u } else { f64::INFINITY };
+            if d.abs() * mc + b.abs() * mr <= bound && b.abs() * mc + a.abs() * mr <= bound {
+                return Some((c, Some(r)));
+            }
+        }
+        None
+    }
+
+    /// Eliminates the 1x1 pivot at k; returns it.
+    fn eliminate1(&mut self, k: usize) -> Pivot {
+        let m = self.m;
+        let d = self.at(k, k);
+        let mut l = Vec::new();
+        let mut lk = vec![0.0; m];
+        for i in k + 1..m {
+            lk[i] = self.at(i, k) / d;
+            if lk[i] != 0.0 {
+                l.push((self.index[i], lk[i], 0.0));
+            }
+        }
+        for j in k + 1..m {
+            let fjk = self.f[j + k * m];
+            if fjk == 0.0 {
+                continue;
+            }
+            let col = &mut self.f[j * m..(j + 1) * m];
+            for i in k + 1..m {
+                col[i] -= lk[i] * fjk;
+            }
+        }
+        Pivot {
+            index: [self.index[k], usize::MAX],
+            size: 1,
+            d: [d, 0.0, 0.0],
+            l,
+        }
+    }
+
+    /// Eliminates the 2x2 pivot at (k, k + 1); returns it.
+    fn eliminate2(&mut self, k: usize) -> Pivot {
+        let m = self.m;
+        let (a, b, c) = (self.at(k, k), self.at(k + 1, k), self.at(k + 1, k + 1));
+        let det = a * c - b * b;
+        let mut l = Vec::new();
+        let mut l1 = vec![0.0; m];
+        let mut l2 = vec![0.0; m];
+        for i in k + 2..m {
+            let (x, y) = (self.at(i, k), self.at(i, k + 1));
+            l1[i] = (c * x - b * y) / det;
+            l2[i] = (a * y - b * x) / det;
+            if x != 0.0 || y != 0.0 {
+                l.push((self.index[i], l1[i], l2[i]));
+            }
+        }
+        for j in k + 2..m {
+            let (x, y) = (self.f[j + k * m], self.f[j + (k + 1) * m]);
+            if x == 0.0 && y == 0.0 {
+                continue;
+            }
+            let col = &mut self.f[j * m..(j + 1) * m];
+            for i in k + 2..m {
+                col[i] -= l1[i] * x + l2[i] * y;
+            }
+        }
+        Pivot {
+            index: [self.index[k], self.index[k + 1]],
+            size: 2,
+            d: [a, b, c],
+            l,
+        }
+    }
+
+    /// Eliminates as many of the first `nfs` rows as pass the tests and
+    /// returns the pivots; the rows `k..m` left (delayed rows first) are
+    /// the contribution block, `k` the number of rows eliminated. A root
+    /// front (`root`) eliminates every row, zero pivots included.
+    pub fn factorize(&mut self, nfs: usize, u: f64, tiny: f64, root: bool) -> (Vec<Pivot>, usize) {
+        let mut pivots = Vec::new();
+        let mut k = 0;
+        while k < nfs {
+            let choice = self
+                .choose(k, nfs, u, tiny)
+                .or_else(|| root.then(|| self.choose(k, nfs, 0.0, tiny)).flatten());
+            match choice {
+                Some((c, None)) => {
+                    self.swap(k, c);
+                    pivots.push(self.eliminate1(k));
+                    k += 1;
+                }
+                Some((c, Some(r))) => {
+                    self.swap(k, c);
+                    let r = if r == k { c } else { r };
+                    self.swap(k + 1, r);
+                    pivots.push(self.eliminate2(k));
+                    k += 2;
+                }
+                None if root => {
+                    for i in k..nfs {
+                        pivots.push(Pivot {
+                            index: [self.index[i], usize::MAX],
+                            size: 0,
+                            d: [f64::INFINITY, 0.0, 0.0],
+                            l: Vec::new(),
+                        });
+                    }
+                    k = nfs;
+                }
+                None => break,
+            }
+        }
+        (pivots, k)
+    }
+
+    /// The contribution block: rows `k..m` and their entries.
+    pub fn contribution(&self, k: usize) -> Front {
+        let m = self.m;
+        let index = self.index[k..].to_vec();
+        let mut cb = Front::new(index);
+        for j in k..m {
+            let dst = (j - k) * cb.m;
+            cb.f[dst..dst + cb.m].copy_from_slice(&self.f[j * m + k..(j + 1) * m]);
+        }
+        cb
+    }
+}
