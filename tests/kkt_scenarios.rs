@@ -1,68 +1,86 @@
 //! dmocc's own KKT solver (`linear_solver = "dmocc"`) against MUMPS on every
-//! shipped scenario under each of the paper's four criteria (one start, the
-//! scenario's N): the same status, the objective to 1e-9 relative, and no
-//! more iterations.
+//! shipped scenario under each of the paper's four criteria and on both
+//! transcriptions (one start, the scenario's N): the same status (or the
+//! same error), the objective to 1e-9 relative, and no more iterations.
 
 use dmocc::ocp::criteria::{criterion_by_name, Criterion, PAPER_CRITERIA};
-use dmocc::ocp::solve::solve;
+use dmocc::ocp::solve::{solve, SolveOptions, TranscriptionKind};
+use dmocc::ocp::OptimalControlProblem;
 use dmocc::scenario;
 use std::path::Path;
 
-/// Solves `file` under each of the paper's criteria with MUMPS and with
-/// dmocc's solver and returns the cases that differ (status, objective
-/// beyond 1e-9 relative, or more iterations).
-fn differences(file: &str, criteria: &[&str]) -> (usize, Vec<String>) {
+/// Status, objective, iterations and seconds of one solve, or the error.
+fn run(problem: &OptimalControlProblem, options: &SolveOptions) -> (String, f64, usize, f64) {
+    match solve(problem, None, options, &mut |_, _| true) {
+        Ok(s) => (
+            s.status.to_string(),
+            s.objective,
+            s.iterations,
+            s.solve_seconds,
+        ),
+        Err(e) => (format!("error: {e}"), f64::NAN, 0, 0.0),
+    }
+}
+
+/// Solves `file` under each of `criteria` on each of `transcriptions` with
+/// MUMPS and with dmocc's solver; returns the number of comparisons and
+/// the cases that differ (status, objective beyond 1e-9 relative, or more
+/// iterations).
+fn differences(
+    file: &str,
+    criteria: &[&str],
+    transcriptions: &[TranscriptionKind],
+) -> (usize, Vec<String>) {
     let s = scenario::load(Path::new(file)).unwrap();
     let mut failures = Vec::new();
     let mut compared = 0;
-    for &name in criteria {
-        let Some(term) = criterion_by_name(name, s.point.as_ref()) else {
-            continue;
-        };
-        let mut problem = s.problem.clone();
-        problem.criterion = Criterion::single(term);
-        let mut options = s.options.clone();
-        options.starts = 1;
-        let mumps = solve(&problem, None, &options, &mut |_, _| true).unwrap();
-        options.settings.linear_solver = Some("dmocc".into());
-        let ours = solve(&problem, None, &options, &mut |_, _| true).unwrap();
-        let rel = (ours.objective - mumps.objective).abs() / mumps.objective.abs().max(1e-300);
-        println!(
-            "{file} {name}: mumps {} J = {:.12e} {} it {:.3} s | dmocc {} J = {:.12e} {} it {:.3} s | rel {rel:.1e}",
-            mumps.status,
-            mumps.objective,
-            mumps.iterations,
-            mumps.solve_seconds,
-            ours.status,
-            ours.objective,
-            ours.iterations,
-            ours.solve_seconds
-        );
-        compared += 1;
-        if ours.status != mumps.status || rel > 1e-9 || ours.iterations > mumps.iterations {
-            failures.push(format!(
-                "{file} {name}: status {} vs {}, rel {rel:.1e}, iterations {} vs {}",
-                ours.status, mumps.status, ours.iterations, mumps.iterations
-            ));
+    for &transcription in transcriptions {
+        for &name in criteria {
+            let Some(term) = criterion_by_name(name, s.point.as_ref()) else {
+                continue;
+            };
+            let mut problem = s.problem.clone();
+            problem.criterion = Criterion::single(term);
+            let mut options = s.options.clone();
+            options.starts = 1;
+            options.transcription = transcription;
+            let mumps = run(&problem, &options);
+            options.settings.linear_solver = Some("dmocc".into());
+            let ours = run(&problem, &options);
+            let rel = (ours.1 - mumps.1).abs() / mumps.1.abs().max(1e-300);
+            let same_objective = rel <= 1e-9 || (mumps.1.is_nan() && ours.1.is_nan());
+            println!(
+                "{file} {transcription:?} {name}: mumps {} J = {:.12e} {} it {:.3} s | dmocc {} J = {:.12e} {} it {:.3} s | rel {rel:.1e}",
+                mumps.0, mumps.1, mumps.2, mumps.3, ours.0, ours.1, ours.2, ours.3
+            );
+            compared += 1;
+            if ours.0 != mumps.0 || !same_objective || ours.2 > mumps.2 {
+                failures.push(format!(
+                    "{file} {transcription:?} {name}: status {} vs {}, rel {rel:.1e}, iterations {} vs {}",
+                    ours.0, mumps.0, ours.2, mumps.2
+                ));
+            }
         }
     }
     (compared, failures)
 }
 
-/// The index finger's two smooth criteria that match MUMPS iteration for iteration (the default test run).
+/// The index finger's four criteria on its own transcription (the default test run).
 #[test]
 fn index_finger_criteria_match_mumps() {
-    // min_kinetic_energy takes one iteration more than MUMPS (16 against 15, objectives to
-    // 2.6e-12) since the NLP is scaled from the problem: it is in the ignored test below.
-    let criteria = ["min_effort", "min_torque_change"];
-    let (compared, failures) = differences("scenarios/index_finger.toml", &criteria);
-    assert_eq!(compared, 2);
+    let s = scenario::load(Path::new("scenarios/index_finger.toml")).unwrap();
+    let (compared, failures) = differences(
+        "scenarios/index_finger.toml",
+        &PAPER_CRITERIA,
+        &[s.options.transcription],
+    );
+    assert_eq!(compared, 4);
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// Every shipped scenario under each of the paper's criteria (minutes of
-/// solves: run with `-- --ignored`). Not yet met everywhere; the README's
-/// section on the KKT solver lists the differing cases.
+/// Every shipped scenario under each of the paper's criteria on both
+/// transcriptions (minutes of solves: run with `-- --ignored --nocapture`).
+/// The README's section on the KKT solver lists the figures.
 #[test]
 #[ignore]
 fn every_scenario_and_criterion_matches_mumps() {
@@ -74,11 +92,12 @@ fn every_scenario_and_criterion_matches_mumps() {
     files.sort();
     let mut all = Vec::new();
     let mut compared = 0;
+    let both = [TranscriptionKind::Reduced, TranscriptionKind::Redundant];
     for file in &files {
-        let (c, f) = differences(file, &PAPER_CRITERIA);
+        let (c, f) = differences(file, &PAPER_CRITERIA, &both);
         compared += c;
         all.extend(f);
     }
-    assert!(compared >= 20, "only {compared} comparisons");
+    assert!(compared >= 40, "only {compared} comparisons");
     assert!(all.is_empty(), "{all:#?}");
 }
