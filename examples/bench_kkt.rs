@@ -1,7 +1,9 @@
 //! Solve time with dmocc's own KKT solver (`linear_solver = "dmocc"`)
-//! against MUMPS: the index finger under the paper's four criteria and the
-//! five-finger hand, one start from the default guess, for each N. Prints
-//! status, iterations, objective and wall time of both and the time ratio.
+//! against MUMPS: the index finger under the paper's four criteria, the
+//! five-finger hand and the muscle-driven finger (their scenarios' criteria
+//! and settings), one start from the default guess, for each N. Prints
+//! status, iterations, objective and Ipopt's wall time of both and the time
+//! ratio (a failed solve prints its error).
 //!
 //! Run: `cargo run --release --example bench_kkt -- [--n 50 100 ...] [--repeat R]
 //! [--hand-max N]` (default N = 50 100 200 400 800, best of R = 1 runs each, the hand
@@ -40,11 +42,15 @@ fn args() -> (Vec<usize>, usize, usize) {
     (ns, repeat.max(1), hand_max)
 }
 
-fn best_of(problem: &OptimalControlProblem, settings: &Settings, repeat: usize) -> OcpSolution {
+fn best_of(
+    problem: &OptimalControlProblem,
+    settings: &Settings,
+    repeat: usize,
+) -> Result<OcpSolution, String> {
     let guess = default_guess(problem);
     let mut best: Option<OcpSolution> = None;
     for _ in 0..repeat {
-        let sol = solve_from(problem, &guess, settings, &mut |_| true).expect("solves");
+        let sol = solve_from(problem, &guess, settings, &mut |_| true).map_err(|e| e.to_string())?;
         if best
             .as_ref()
             .is_none_or(|b| sol.solve_seconds < b.solve_seconds)
@@ -52,19 +58,54 @@ fn best_of(problem: &OptimalControlProblem, settings: &Settings, repeat: usize) 
             best = Some(sol);
         }
     }
-    best.expect("at least one run")
+    best.ok_or_else(|| "no run".into())
+}
+
+/// One row of the table: both solves, or the error of the one that failed.
+fn row(name: &str, n: usize, problem: &OptimalControlProblem, mumps: &Settings, repeat: usize) {
+    let ours = Settings {
+        linear_solver: Some("dmocc".into()),
+        ..mumps.clone()
+    };
+    let (a, b) = match (best_of(problem, mumps, repeat), best_of(problem, &ours, repeat)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (a, b) => {
+            println!(
+                "{name:<20} {n:>5} | MUMPS {:?} | dmocc {:?}",
+                a.err(),
+                b.err()
+            );
+            return;
+        }
+    };
+    let rel = (a.objective - b.objective).abs() / a.objective.abs();
+    println!(
+        "{:<20} {:>5} | {:>26} {:>5} {:>9.3} | {:>26} {:>5} {:>9.3} | {:>6.3} {:>8.1e}",
+        name,
+        n,
+        a.status.to_string(),
+        a.iterations,
+        a.solve_seconds,
+        b.status.to_string(),
+        b.iterations,
+        b.solve_seconds,
+        b.solve_seconds / a.solve_seconds,
+        rel
+    );
 }
 
 fn main() {
     let (ns, repeat, hand_max) = args();
     let mumps = SolveOptions::default().settings;
-    let ours = Settings {
-        linear_solver: Some("dmocc".into()),
-        ..mumps.clone()
-    };
-    let hand = dmocc::scenario::load(Path::new("scenarios/five_finger_hand.toml")).expect("loads");
+    let scenarios: Vec<(&str, dmocc::scenario::Scenario)> = [
+        ("five_finger_hand", "scenarios/five_finger_hand.toml"),
+        ("muscle_finger", "scenarios/index_finger_muscles.toml"),
+    ]
+    .into_iter()
+    .map(|(name, file)| (name, dmocc::scenario::load(Path::new(file)).expect("loads")))
+    .collect();
     println!(
-        "{:<20} {:>5} | {:>22} {:>5} {:>9} | {:>22} {:>5} {:>9} | {:>6} {:>8}",
+        "{:<20} {:>5} | {:>26} {:>5} {:>9} | {:>26} {:>5} {:>9} | {:>6} {:>8}",
         "problem",
         "N",
         "MUMPS status",
@@ -77,37 +118,21 @@ fn main() {
         "rel dJ"
     );
     for &n in &ns {
-        let mut cases: Vec<(String, OptimalControlProblem)> = PAPER_CRITERIA
-            .iter()
-            .map(|c| {
-                (
-                    c.to_string(),
-                    index_finger_problem(c, n).expect("a criterion"),
-                )
-            })
-            .collect();
-        if n <= hand_max {
-            let mut p = hand.problem.clone();
-            p.intervals = n;
-            cases.push(("five_finger_hand".into(), p));
+        for c in PAPER_CRITERIA {
+            let problem = index_finger_problem(c, n).expect("a criterion");
+            row(c, n, &problem, &mumps, repeat);
         }
-        for (name, problem) in &cases {
-            let a = best_of(problem, &mumps, repeat);
-            let b = best_of(problem, &ours, repeat);
-            let rel = (a.objective - b.objective).abs() / a.objective.abs();
-            println!(
-                "{:<20} {:>5} | {:>22} {:>5} {:>9.3} | {:>22} {:>5} {:>9.3} | {:>6.3} {:>8.1e}",
-                name,
-                n,
-                a.status.to_string(),
-                a.iterations,
-                a.solve_seconds,
-                b.status.to_string(),
-                b.iterations,
-                b.solve_seconds,
-                b.solve_seconds / a.solve_seconds,
-                rel
-            );
+        for (name, s) in &scenarios {
+            if *name == "five_finger_hand" && n > hand_max {
+                continue;
+            }
+            let mut p = s.problem.clone();
+            p.intervals = n;
+            let settings = Settings {
+                linear_solver: None,
+                ..s.options.settings.clone()
+            };
+            row(name, n, &p, &settings, repeat);
         }
     }
 }

@@ -36,15 +36,23 @@ pub struct Factor {
 /// Factorises `S A S` (triplets `t`, values `values`, `S` its
 /// equilibration) on the assembly tree of `order`.
 pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTests) -> Factor {
+    factorize_on(t, &Tree::new(t, &order), values, tests)
+}
+
+/// Factorises `S A S` on the assembly tree `tree` of the pattern `t`.
+pub fn factorize_on(t: &Triplets, tree: &Tree, values: &[f64], tests: PivotTests) -> Factor {
     let scale = scaling::equilibrate(t, values);
     let scaled = scaling::scaled(t, values, &scale);
-    let tree = Tree::new(t, &order);
     let amax = scaled.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let tiny = tests.absolute.max(tests.relative * amax);
-    let blocks = multifrontal::factorize(&tree, &scaled, tests.u, tiny);
+    let relative = std::env::var("DMOCC_KKT_TINY")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(tests.relative);
+    let tiny = tests.absolute.max(relative * amax);
+    let blocks = multifrontal::factorize(tree, &scaled, tests.u, tiny);
     Factor {
         order: blocks.order.clone(),
-        static_order: tree.order,
+        static_order: tree.order.clone(),
         negative: blocks.negative,
         rank: blocks.rank,
         delays: blocks.delays,

@@ -24,8 +24,18 @@ pub struct Pivot {
     pub size: usize,
     /// `D`: `[d11, d21, d22]`.
     pub d: [f64; 3],
-    /// `L`'s entries below the block: (global row, l_1, l_2).
-    pub l: Vec<(usize, f64, f64)>,
+    /// `L`'s entries below the block, (global row, l_1, l_2), are
+    /// `entries[l.0..l.1]` of the factorisation's list.
+    pub l: (usize, usize),
+}
+
+/// Buffers shared by the fronts of one factorisation.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    /// `L`'s entries of every pivot: (global row, l_1, l_2).
+    pub entries: Vec<(usize, f64, f64)>,
+    l1: Vec<f64>,
+    l2: Vec<f64>,
 }
 
 /// A dense frontal matrix with the global index of each row.
@@ -124,15 +134,17 @@ impl Front {
     }
 
     /// Eliminates the 1x1 pivot at k; returns it.
-    fn eliminate1(&mut self, k: usize) -> Pivot {
+    fn eliminate1(&mut self, k: usize, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
         let d = self.at(k, k);
-        let mut l = Vec::new();
-        let mut lk = vec![0.0; m];
+        let start = scratch.entries.len();
+        let lk = &mut scratch.l1;
+        lk.clear();
+        lk.resize(m, 0.0);
         for i in k + 1..m {
             lk[i] = self.at(i, k) / d;
             if lk[i] != 0.0 {
-                l.push((self.index[i], lk[i], 0.0));
+                scratch.entries.push((self.index[i], lk[i], 0.0));
             }
         }
         for j in k + 1..m {
@@ -149,24 +161,27 @@ impl Front {
             index: [self.index[k], usize::MAX],
             size: 1,
             d: [d, 0.0, 0.0],
-            l,
+            l: (start, scratch.entries.len()),
         }
     }
 
     /// Eliminates the 2x2 pivot at (k, k + 1); returns it.
-    fn eliminate2(&mut self, k: usize) -> Pivot {
+    fn eliminate2(&mut self, k: usize, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
         let (a, b, c) = (self.at(k, k), self.at(k + 1, k), self.at(k + 1, k + 1));
         let det = a * c - b * b;
-        let mut l = Vec::new();
-        let mut l1 = vec![0.0; m];
-        let mut l2 = vec![0.0; m];
+        let start = scratch.entries.len();
+        let (l1, l2) = (&mut scratch.l1, &mut scratch.l2);
+        l1.clear();
+        l1.resize(m, 0.0);
+        l2.clear();
+        l2.resize(m, 0.0);
         for i in k + 2..m {
             let (x, y) = (self.at(i, k), self.at(i, k + 1));
             l1[i] = (c * x - b * y) / det;
             l2[i] = (a * y - b * x) / det;
             if x != 0.0 || y != 0.0 {
-                l.push((self.index[i], l1[i], l2[i]));
+                scratch.entries.push((self.index[i], l1[i], l2[i]));
             }
         }
         for j in k + 2..m {
@@ -183,16 +198,23 @@ impl Front {
             index: [self.index[k], self.index[k + 1]],
             size: 2,
             d: [a, b, c],
-            l,
+            l: (start, scratch.entries.len()),
         }
     }
 
-    /// Eliminates as many of the first `nfs` rows as pass the tests and
-    /// returns the pivots; the rows `k..m` left (delayed rows first) are
-    /// the contribution block, `k` the number of rows eliminated. A root
+    /// Eliminates as many of the first `nfs` rows as pass the tests
+    /// (threshold `u`, zero-pivot threshold `tiny`), appends the pivots to
+    /// `pivots` and returns the number `k` of rows eliminated; the rows
+    /// `k..m` left (delayed rows first) are the contribution block. A root
     /// front (`root`) eliminates every row, zero pivots included.
-    pub fn factorize(&mut self, nfs: usize, u: f64, tiny: f64, root: bool) -> (Vec<Pivot>, usize) {
-        let mut pivots = Vec::new();
+    pub fn factorize(
+        &mut self,
+        nfs: usize,
+        (u, tiny): (f64, f64),
+        root: bool,
+        pivots: &mut Vec<Pivot>,
+        scratch: &mut Scratch,
+    ) -> usize {
         let mut k = 0;
         while k < nfs {
             let choice = self
@@ -201,14 +223,14 @@ impl Front {
             match choice {
                 Some((c, None)) => {
                     self.swap(k, c);
-                    pivots.push(self.eliminate1(k));
+                    pivots.push(self.eliminate1(k, scratch));
                     k += 1;
                 }
                 Some((c, Some(r))) => {
                     self.swap(k, c);
                     let r = if r == k { c } else { r };
                     self.swap(k + 1, r);
-                    pivots.push(self.eliminate2(k));
+                    pivots.push(self.eliminate2(k, scratch));
                     k += 2;
                 }
                 None if root => {
@@ -217,7 +239,7 @@ impl Front {
                             index: [self.index[i], usize::MAX],
                             size: 0,
                             d: [f64::INFINITY, 0.0, 0.0],
-                            l: Vec::new(),
+                            l: (0, 0),
                         });
                     }
                     k = nfs;
@@ -225,7 +247,7 @@ impl Front {
                 None => break,
             }
         }
-        (pivots, k)
+        k
     }
 
     /// The contribution block: rows `k..m` and their entries.

@@ -20,6 +20,7 @@ pub mod ma27;
 pub mod multifrontal;
 pub mod ordering;
 pub mod pattern;
+pub mod plan;
 pub mod scaling;
 pub mod supernodes;
 pub mod workspace;

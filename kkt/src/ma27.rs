@@ -19,9 +19,7 @@
 
 use crate::factor;
 use crate::ldl::PivotTests;
-use crate::ordering;
-use crate::pattern::Triplets;
-use crate::supernodes::Tree;
+use crate::plan;
 use crate::workspace;
 
 /// Length of ICNTL.
@@ -51,8 +49,12 @@ fn tests(cntl: &[f64]) -> PivotTests {
     } else {
         cntl[0].clamp(0.0, 0.5)
     };
+    let floor = std::env::var("DMOCC_KKT_U_MIN")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(0.0);
     PivotTests {
-        u,
+        u: u.max(floor).min(0.5),
         absolute: cntl[2].max(0.0),
         relative: RELATIVE_ZERO,
     }
@@ -127,12 +129,9 @@ pub fn analyse(
         info[1] = min_liw as i32;
         return Analysis::default();
     }
-    let t = Triplets::new(n, irn, icn);
-    let order = match (iflag == 1).then(|| order_from_ikeep(n, ikeep)).flatten() {
-        Some(order) => order,
-        None => ordering::amd_order(&t),
-    };
-    let tree = Tree::new(&t, &order);
+    let given = (iflag == 1).then(|| order_from_ikeep(n, ikeep)).flatten();
+    let plan = plan::plan(n, irn, icn, given);
+    let (t, tree) = (&plan.triplets, &plan.tree);
     let lnz = tree.lnz();
     order_to_ikeep(&tree.order, ikeep);
     if t.out_of_range > 0 {
@@ -182,9 +181,8 @@ pub fn factorise(
         info[1] = nz as i32;
         return 0;
     }
-    let t = Triplets::new(n, irn, icn);
-    let order = order_from_ikeep(n, ikeep).unwrap_or_else(|| ordering::amd_order(&t));
-    let f = factor::factorize(&t, &a[..nz], order, tests(cntl));
+    let plan = plan::plan(n, irn, icn, order_from_ikeep(n, ikeep));
+    let f = factor::factorize_on(&plan.triplets, &plan.tree, &a[..nz], tests(cntl));
     let lnz = f.lnz();
     let (la, liw) = (workspace::la_needed(n, lnz), workspace::liw_needed(n, lnz));
     order_to_ikeep(&f.static_order, ikeep);

@@ -14,7 +14,7 @@
 //! of `D`, i.e. `#{1x1 blocks d < 0} + #{2x2 blocks with det < 0} +
 //! 2 #{2x2 blocks with det > 0 and d11 < 0}`.
 
-use crate::front::{Front, Pivot};
+use crate::front::{Front, Pivot, Scratch};
 use crate::ldl::ROOT;
 use crate::supernodes::Tree;
 
@@ -58,6 +58,7 @@ pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
     }
     let mut local = vec![usize::MAX; n];
     let mut pivots: Vec<Pivot> = Vec::with_capacity(n);
+    let mut scratch = Scratch::default();
     let mut delays = 0;
     for s in 0..tree.len() {
         let kids: Vec<(Front, usize)> = children[s].iter().filter_map(|&c| cbs[c].take()).collect();
@@ -83,8 +84,7 @@ pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
             extend_add(&mut front, cb, &local);
         }
         let root = tree.parent[s] == ROOT;
-        let (mut done, k) = front.factorize(nfs, u, tiny, root);
-        pivots.append(&mut done);
+        let k = front.factorize(nfs, (u, tiny), root, &mut pivots, &mut scratch);
         if !root {
             cbs[s] = Some((front.contribution(k), nfs - k));
         }
@@ -92,7 +92,7 @@ pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
             local[g] = usize::MAX;
         }
     }
-    assemble(tree, pivots, delays)
+    assemble(tree, &pivots, &scratch.entries, delays)
 }
 
 /// `F += C` on the rows of `C` (extend-add).
@@ -109,11 +109,16 @@ fn extend_add(front: &mut Front, cb: &Front, local: &[usize]) {
 }
 
 /// The pivots, in elimination order, as `L` and `D` in pivot numbering.
-fn assemble(tree: &Tree, pivots: Vec<Pivot>, delays: usize) -> Blocks {
+fn assemble(
+    tree: &Tree,
+    pivots: &[Pivot],
+    entries: &[(usize, f64, f64)],
+    delays: usize,
+) -> Blocks {
     let n = tree.order.len();
     let mut pos = vec![0usize; n];
     let mut k = 0;
-    for p in &pivots {
+    for p in pivots {
         for &g in &p.index[..p.size.max(1)] {
             pos[g] = k;
             k += 1;
@@ -128,8 +133,11 @@ fn assemble(tree: &Tree, pivots: Vec<Pivot>, delays: usize) -> Blocks {
         delays,
         ..Blocks::default()
     };
+    b.li.reserve(2 * entries.len());
+    b.lx.reserve(2 * entries.len());
     let mut k = 0;
-    for p in &pivots {
+    for p in pivots {
+        let l = &entries[p.l.0..p.l.1];
         b.order[k] = tree.order[p.index[0]];
         b.diag[k] = p.d[0];
         match p.size {
@@ -149,12 +157,12 @@ fn assemble(tree: &Tree, pivots: Vec<Pivot>, delays: usize) -> Blocks {
                 b.off[k] = p.d[1];
                 b.kind[k] = 2;
                 b.kind[k + 1] = 0;
-                for &(g, l1, _) in &p.l {
+                for &(g, l1, _) in l {
                     b.li.push(pos[g]);
                     b.lx.push(l1);
                 }
                 b.lp.push(b.li.len());
-                for &(g, _, l2) in &p.l {
+                for &(g, _, l2) in l {
                     b.li.push(pos[g]);
                     b.lx.push(l2);
                 }
@@ -164,7 +172,7 @@ fn assemble(tree: &Tree, pivots: Vec<Pivot>, delays: usize) -> Blocks {
             size => {
                 b.negative += usize::from(p.d[0] < 0.0);
                 b.rank += usize::from(size == 1);
-                for &(g, l1, _) in &p.l {
+                for &(g, l1, _) in l {
                     b.li.push(pos[g]);
                     b.lx.push(l1);
                 }
