@@ -50,7 +50,8 @@ fn best_of(
     let guess = default_guess(problem);
     let mut best: Option<OcpSolution> = None;
     for _ in 0..repeat {
-        let sol = solve_from(problem, &guess, settings, &mut |_| true).map_err(|e| e.to_string())?;
+        let sol =
+            solve_from(problem, &guess, settings, &mut |_| true).map_err(|e| e.to_string())?;
         if best
             .as_ref()
             .is_none_or(|b| sol.solve_seconds < b.solve_seconds)
@@ -67,7 +68,10 @@ fn row(name: &str, n: usize, problem: &OptimalControlProblem, mumps: &Settings, 
         linear_solver: Some("dmocc".into()),
         ..mumps.clone()
     };
-    let (a, b) = match (best_of(problem, mumps, repeat), best_of(problem, &ours, repeat)) {
+    let (a, b) = match (
+        best_of(problem, mumps, repeat),
+        best_of(problem, &ours, repeat),
+    ) {
         (Ok(a), Ok(b)) => (a, b),
         (a, b) => {
             println!(

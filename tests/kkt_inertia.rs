@@ -49,6 +49,7 @@ struct Outcome {
     iflag: i32,
     ierror: i32,
     negative: i32,
+    two_by_two: i32,
     a: Vec<f64>,
     iw: Vec<i32>,
 }
@@ -79,6 +80,7 @@ fn factorise(s: &Sym, la_factor: f64, liw_factor: f64) -> Outcome {
         iflag: info[0],
         ierror: info[1],
         negative: info[14],
+        two_by_two: info[13],
         a,
         iw,
     }
@@ -319,4 +321,87 @@ fn analysis_rejects_bad_sizes_and_counts_out_of_range_entries() {
     // An index outside 1..=N: warning IFLAG = 1 with the count in INFO(2).
     ma27::analyse(2, &[1, 3, 2], &[1, 1, 2], 100, &mut ikeep, 0, &mut info);
     assert_eq!((info[0], info[1]), (1, 1));
+}
+
+/// `[0, B; B^T, 0]` permuted at random: every diagonal entry is zero, so
+/// no 1x1 pivot exists and the factorisation must use 2x2 pivots (INFO(14)
+/// > 0); the inertia is `(n/2, n/2, 0)` for a nonsingular `B`.
+#[test]
+fn zero_diagonals_are_factorised_with_2x2_pivots() {
+    let mut rng = ChaCha8Rng::seed_from_u64(27);
+    for half in [1, 3, 10, 25] {
+        let n = 2 * half;
+        let b = DMatrix::from_fn(half, half, |_, _| rng.random_range(-1.0..1.0))
+            + DMatrix::identity(half, half) * 2.0;
+        let mut m = DMatrix::zeros(n, n);
+        m.view_mut((0, half), (half, half)).copy_from(&b);
+        m.view_mut((half, 0), (half, half))
+            .copy_from(&b.transpose());
+        let mut p: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            p.swap(i, rng.random_range(0..=i));
+        }
+        let pm = DMatrix::from_fn(n, n, |i, j| m[(p[i], p[j])]);
+        let s = Sym::from_dense(&pm);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 0, "n = {n}");
+        assert_eq!(out.negative as usize, half, "n = {n}");
+        assert!(out.two_by_two > 0, "n = {n}: no 2x2 pivot");
+        let r = solve_residual(&s, &out, &mut rng);
+        assert!(r < 1e-12, "n = {n}: residual {r:e}");
+    }
+}
+
+/// Ill-conditioned KKT matrices (rows and columns of the primal block
+/// scaled by up to 1e-10, as Ipopt's barrier terms scale them near the
+/// optimum): the inertia is kept and the backward error is at roundoff
+/// level.
+#[test]
+fn ill_conditioned_kkt_systems_are_solved_to_roundoff() {
+    let mut rng = ChaCha8Rng::seed_from_u64(44);
+    for decades in [2.0, 6.0, 10.0] {
+        let mut k = banded_kkt(12, 4, 1.0, 0.0, &mut rng);
+        let nx = 12 * 4;
+        for i in 0..nx {
+            let scale = 10f64.powf(-decades * rng.random_range(0.0..1.0));
+            for j in 0..k.ncols() {
+                k[(i, j)] *= scale.sqrt();
+                k[(j, i)] *= scale.sqrt();
+            }
+        }
+        let s = Sym::from_dense(&k);
+        let out = factorise(&s, 5.0, 5.0);
+        assert_eq!(out.iflag, 0);
+        assert_eq!(out.negative as usize, eigen_negative(&k), "1e-{decades}");
+        let r = solve_residual(&s, &out, &mut rng);
+        assert!(r < 1e-12, "1e-{decades}: backward error {r:e}");
+    }
+}
+
+/// The analysis is kept between factorisations of one pattern (Ipopt's
+/// iterations): factorising new values of the same pattern gives the
+/// inertia of the new values, not of the first ones.
+#[test]
+fn refactorising_one_pattern_follows_the_values() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let m = banded_kkt(10, 4, 1.0, 0.0, &mut rng);
+    let mut s = Sym::from_dense(&m);
+    let first = factorise(&s, 5.0, 5.0);
+    assert_eq!(first.negative as usize, eigen_negative(&m));
+    // Shift the Hessian block down: more negative eigenvalues, same pattern.
+    let nx = 10 * 4;
+    let mut shifted = m.clone();
+    for i in 0..nx {
+        shifted[(i, i)] -= 2.0;
+    }
+    for (v, (&i, &j)) in s.a.iter_mut().zip(s.irn.iter().zip(&s.icn)) {
+        *v = shifted[(i as usize - 1, j as usize - 1)];
+    }
+    s.dense = shifted.clone();
+    let second = factorise(&s, 5.0, 5.0);
+    assert_eq!(second.iflag, 0);
+    assert_eq!(second.negative as usize, eigen_negative(&shifted));
+    assert!(second.negative > first.negative);
+    let r = solve_residual(&s, &second, &mut rng);
+    assert!(r < 1e-10, "residual {r:e}");
 }

@@ -44,11 +44,7 @@ pub fn factorize_on(t: &Triplets, tree: &Tree, values: &[f64], tests: PivotTests
     let scale = scaling::equilibrate(t, values);
     let scaled = scaling::scaled(t, values, &scale);
     let amax = scaled.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let relative = std::env::var("DMOCC_KKT_TINY")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap_or(tests.relative);
-    let tiny = tests.absolute.max(relative * amax);
+    let tiny = tests.absolute.max(tests.relative * amax);
     let blocks = multifrontal::factorize(tree, &scaled, tests.u, tiny);
     Factor {
         order: blocks.order.clone(),

@@ -125,7 +125,11 @@ impl Front {
                 continue;
             }
             let (mc, mr) = (self.colmax(k, c, r), self.colmax(k, r, c));
-            let bound = if u > 0.0 { det.abs() / u } else { f64::INFINITY };
+            let bound = if u > 0.0 {
+                det.abs() / u
+            } else {
+                f64::INFINITY
+            };
             if d.abs() * mc + b.abs() * mr <= bound && b.abs() * mc + a.abs() * mr <= bound {
                 return Some((c, Some(r)));
             }
@@ -141,10 +145,10 @@ impl Front {
         let lk = &mut scratch.l1;
         lk.clear();
         lk.resize(m, 0.0);
-        for i in k + 1..m {
-            lk[i] = self.at(i, k) / d;
-            if lk[i] != 0.0 {
-                scratch.entries.push((self.index[i], lk[i], 0.0));
+        for (i, li) in lk.iter_mut().enumerate().skip(k + 1) {
+            *li = self.f[i + k * m] / d;
+            if *li != 0.0 {
+                scratch.entries.push((self.index[i], *li, 0.0));
             }
         }
         for j in k + 1..m {

@@ -1,11 +1,15 @@
-//! dmocc's KKT solver: a sparse symmetric indefinite LDL^T behind HSL
+//! dmocc's KKT solver: a multifrontal symmetric indefinite LDL^T behind HSL
 //! MA27's calling sequence, so that Debian's Ipopt 3.11 (built with the HSL
 //! loader) uses it as `linear_solver = ma27`.
 //!
 //! - [`ordering`]: AMD pivot order on the pattern of `A + A^T`;
+//! - [`ldl`]: elimination tree and column counts, the pivot tests' thresholds;
+//! - [`supernodes`]: the postordered assembly tree of supernodes (fronts);
+//! - [`plan`]: the analyses of the last patterns, kept between calls;
 //! - [`scaling`]: symmetric equilibration `S A S`;
-//! - [`ldl`]: up-looking LDL^T with 1x1 pivots, zero-pivot and threshold tests;
-//! - [`factor`]: delayed pivots, rank, inertia (number of negative pivots);
+//! - [`front`]: partial LDL^T of a dense front, 1x1 and 2x2 threshold pivots;
+//! - [`multifrontal`]: the fronts in tree order, delayed pivots, the solve;
+//! - [`factor`]: equilibration + multifrontal, rank and inertia;
 //! - [`ma27`] and [`ffi`]: MA27ID/AD/BD/CD on slices and as C entry points;
 //! - [`workspace`]: the factor kept in MA27's own `A` and `IW` arrays.
 //!

@@ -12,8 +12,8 @@
 //! - `MA27BD`: factorisation of the values in A(1..NZ). INFO(1) = 0, or 3 if
 //!   the matrix is rank deficient (INFO(2) the rank), or -3 / -4 if LIW / LA
 //!   is too small (INFO(2) the length needed), -1, -2 as above. INFO(15) is
-//!   the number of negative eigenvalues, INFO(14) the number of 2x2 pivots
-//!   (always 0: 1x1 pivots only). MAXFRT = N (the length of `W` in MA27CD).
+//!   the number of negative eigenvalues, INFO(14) the number of 2x2 pivots.
+//!   MAXFRT = N (the length of `W` in MA27CD).
 //! - `MA27CD`: solve with the factor in `A`, `IW`; the right-hand side is
 //!   overwritten by the solution.
 
@@ -49,12 +49,8 @@ fn tests(cntl: &[f64]) -> PivotTests {
     } else {
         cntl[0].clamp(0.0, 0.5)
     };
-    let floor = std::env::var("DMOCC_KKT_U_MIN")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap_or(0.0);
     PivotTests {
-        u: u.max(floor).min(0.5),
+        u,
         absolute: cntl[2].max(0.0),
         relative: RELATIVE_ZERO,
     }

@@ -50,18 +50,15 @@ pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
     let n = tree.order.len();
     let mut cbs: Vec<Option<(Front, usize)>> = Vec::new();
     cbs.resize_with(tree.len(), || None);
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); tree.len()];
-    for s in 0..tree.len() {
-        if tree.parent[s] != ROOT {
-            children[tree.parent[s]].push(s);
-        }
-    }
     let mut local = vec![usize::MAX; n];
     let mut pivots: Vec<Pivot> = Vec::with_capacity(n);
     let mut scratch = Scratch::default();
     let mut delays = 0;
     for s in 0..tree.len() {
-        let kids: Vec<(Front, usize)> = children[s].iter().filter_map(|&c| cbs[c].take()).collect();
+        let kids: Vec<(Front, usize)> = tree.children[s]
+            .iter()
+            .filter_map(|&c| cbs[c].take())
+            .collect();
         let mut index = Vec::new();
         for (cb, delayed) in &kids {
             index.extend_from_slice(&cb.index[..*delayed]);
@@ -109,12 +106,7 @@ fn extend_add(front: &mut Front, cb: &Front, local: &[usize]) {
 }
 
 /// The pivots, in elimination order, as `L` and `D` in pivot numbering.
-fn assemble(
-    tree: &Tree,
-    pivots: &[Pivot],
-    entries: &[(usize, f64, f64)],
-    delays: usize,
-) -> Blocks {
+fn assemble(tree: &Tree, pivots: &[Pivot], entries: &[(usize, f64, f64)], delays: usize) -> Blocks {
     let n = tree.order.len();
     let mut pos = vec![0usize; n];
     let mut k = 0;

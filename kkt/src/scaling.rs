@@ -13,18 +13,21 @@ pub const SWEEPS: usize = 6;
 
 /// The scaling vector `s` of `A` (triplets `t`, values `values`).
 pub fn equilibrate(t: &Triplets, values: &[f64]) -> Vec<f64> {
+    let entries: Vec<(usize, usize, f64)> = t
+        .entries
+        .iter()
+        .zip(values)
+        .filter_map(|(e, &a)| e.map(|(i, j)| (i, j, a.abs())))
+        .filter(|&(_, _, a)| a.is_finite() && a > 0.0)
+        .collect();
     let mut s = vec![1.0; t.n];
     let mut row_max = vec![0.0f64; t.n];
     for _ in 0..SWEEPS {
         row_max.fill(0.0);
-        for (e, &a) in t.entries.iter().zip(values) {
-            if let Some((i, j)) = *e {
-                let v = (s[i] * a * s[j]).abs();
-                if v.is_finite() {
-                    row_max[i] = row_max[i].max(v);
-                    row_max[j] = row_max[j].max(v);
-                }
-            }
+        for &(i, j, a) in &entries {
+            let v = s[i] * a * s[j];
+            row_max[i] = row_max[i].max(v);
+            row_max[j] = row_max[j].max(v);
         }
         for (si, &m) in s.iter_mut().zip(&row_max) {
             if m > 0.0 && m.is_finite() {

@@ -31,6 +31,8 @@ pub struct Tree {
     pub first: Vec<usize>,
     /// Parent supernode (`ROOT`: none).
     pub parent: Vec<usize>,
+    /// Children of each supernode.
+    pub children: Vec<Vec<usize>>,
     /// Rows after the supernode's columns, in increasing order (new numbering).
     pub rows: Vec<Vec<usize>>,
     /// `A`'s lower triangle in the new numbering, by columns: `ptr`, `row`
@@ -122,8 +124,7 @@ impl Tree {
             let start = *first.last().unwrap_or(&0);
             let chained = s.parent[j - 1] == j;
             let nested = count(j - 1) == count(j) + 1;
-            let small =
-                j - start < RELAX_COLUMNS && count(j - 1) + RELAX_ZEROS >= count(j) + 1;
+            let small = j - start < RELAX_COLUMNS && count(j - 1) + RELAX_ZEROS > count(j);
             if !(chained && (nested || small)) {
                 first.push(j);
             }
@@ -131,10 +132,17 @@ impl Tree {
         first.push(n);
         let lower = lower_pattern(t, &inverse);
         let (parent, rows) = structures(&first, &s.parent, &lower, n);
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); parent.len()];
+        for (c, &p) in parent.iter().enumerate() {
+            if p != ROOT {
+                children[p].push(c);
+            }
+        }
         Tree {
             order,
             first,
             parent,
+            children,
             rows,
             lower,
         }
