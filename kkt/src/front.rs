@@ -1,7 +1,8 @@
 //! Partial LDL^T of one dense frontal matrix with threshold pivoting by
 //! 1x1 and 2x2 pivots (Duff and Reid's MA27 tests).
 //!
-//! The front `F` (order m, stored full, column-major) has its first `nfs`
+//! The front `F` (order m, column-major, only the lower triangle `i >= j`
+//! is kept up to date) has its first `nfs`
 //! rows fully summed. Pivots are chosen among them: a 1x1 pivot `f_cc` is
 //! accepted when `|f_cc| >= u max_{i != c} |f_ic|`; otherwise a 2x2 pivot
 //! `P = [f_cc f_cr; f_rc f_rr]` with `r` the largest entry of column c in
@@ -59,41 +60,55 @@ impl Front {
         }
     }
 
+    /// Entry (i, j) of the symmetric front, read from the lower triangle.
     #[inline]
     fn at(&self, i: usize, j: usize) -> f64 {
-        self.f[i + j * self.m]
-    }
-
-    /// Adds `v` to entries (i, j) and (j, i).
-    #[inline]
-    pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        let m = self.m;
-        self.f[i + j * m] += v;
-        if i != j {
-            self.f[j + i * m] += v;
+        if i >= j {
+            self.f[i + j * self.m]
+        } else {
+            self.f[j + i * self.m]
         }
     }
 
+    /// Adds `v` to entry (i, j) (and so to (j, i)).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (r, c) = (i.max(j), i.min(j));
+        self.f[r + c * self.m] += v;
+    }
+
+    /// Swaps rows and columns p and q of the symmetric front (lower
+    /// triangle only, as LAPACK's `dsyswapr`).
     fn swap(&mut self, p: usize, q: usize) {
         if p == q {
             return;
         }
+        let (p, q) = (p.min(q), p.max(q));
         let m = self.m;
-        for j in 0..m {
+        for j in 0..p {
             self.f.swap(p + j * m, q + j * m);
         }
-        for i in 0..m {
+        for j in p + 1..q {
+            self.f.swap(j + p * m, q + j * m);
+        }
+        for i in q + 1..m {
             self.f.swap(i + p * m, i + q * m);
         }
+        self.f.swap(p + p * m, q + q * m);
         self.index.swap(p, q);
     }
 
     /// `max |f_ic|` over the rows `i >= k` other than `c` and `skip`.
     fn colmax(&self, k: usize, c: usize, skip: usize) -> f64 {
-        let col = &self.f[c * self.m..(c + 1) * self.m];
+        let m = self.m;
         let mut best = 0.0f64;
-        for (i, &v) in col.iter().enumerate().skip(k) {
-            if i != c && i != skip {
+        for i in k..c {
+            if i != skip {
+                best = best.max(self.f[c + i * m].abs());
+            }
+        }
+        for (i, &v) in self.f[c * m..(c + 1) * m].iter().enumerate().skip(c + 1) {
+            if i != skip {
                 best = best.max(v.abs());
             }
         }
@@ -157,7 +172,7 @@ impl Front {
                 continue;
             }
             let col = &mut self.f[j * m..(j + 1) * m];
-            for i in k + 1..m {
+            for i in j..m {
                 col[i] -= lk[i] * fjk;
             }
         }
@@ -194,7 +209,7 @@ impl Front {
                 continue;
             }
             let col = &mut self.f[j * m..(j + 1) * m];
-            for i in k + 2..m {
+            for i in j..m {
                 col[i] -= l1[i] * x + l2[i] * y;
             }
         }
@@ -254,7 +269,7 @@ impl Front {
         k
     }
 
-    /// The contribution block: rows `k..m` and their entries.
+    /// The contribution block: rows `k..m` and their entries (lower triangle).
     pub fn contribution(&self, k: usize) -> Front {
         let m = self.m;
         let index = self.index[k..].to_vec();

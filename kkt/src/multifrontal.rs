@@ -92,15 +92,17 @@ pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
     assemble(tree, &pivots, &scratch.entries, delays)
 }
 
-/// `F += C` on the rows of `C` (extend-add).
+/// `F += C` on the rows of `C` (extend-add; lower triangles, whose
+/// orientation the row map may flip).
 fn extend_add(front: &mut Front, cb: &Front, local: &[usize]) {
     let map: Vec<usize> = cb.index.iter().map(|&g| local[g]).collect();
     let m = front.m;
     for (jc, &jf) in map.iter().enumerate() {
         let src = &cb.f[jc * cb.m..(jc + 1) * cb.m];
-        let dst = &mut front.f[jf * m..(jf + 1) * m];
-        for (ic, &v) in src.iter().enumerate() {
-            dst[map[ic]] += v;
+        for (ic, &v) in src.iter().enumerate().skip(jc) {
+            let i_f = map[ic];
+            let (r, c) = (i_f.max(jf), i_f.min(jf));
+            front.f[r + c * m] += v;
         }
     }
 }
