@@ -12,15 +12,14 @@
 //! - `MA27BD`: factorisation of the values in A(1..NZ). INFO(1) = 0, or 3 if
 //!   the matrix is rank deficient (INFO(2) the rank), or -3 / -4 if LIW / LA
 //!   is too small (INFO(2) the length needed), -1, -2 as above. INFO(15) is
-//!   the number of negative eigenvalues, INFO(14) the number of 2x2 pivots
-//!   (always 0: 1x1 pivots only). MAXFRT = N (the length of `W` in MA27CD).
+//!   the number of negative eigenvalues, INFO(14) the number of 2x2 pivots.
+//!   MAXFRT = N (the length of `W` in MA27CD).
 //! - `MA27CD`: solve with the factor in `A`, `IW`; the right-hand side is
 //!   overwritten by the solution.
 
 use crate::factor;
 use crate::ldl::PivotTests;
-use crate::ordering;
-use crate::pattern::Triplets;
+use crate::plan;
 use crate::workspace;
 
 /// Length of ICNTL.
@@ -126,17 +125,11 @@ pub fn analyse(
         info[1] = min_liw as i32;
         return Analysis::default();
     }
-    let t = Triplets::new(n, irn, icn);
-    let order = match (iflag == 1).then(|| order_from_ikeep(n, ikeep)).flatten() {
-        Some(order) => order,
-        None => ordering::amd_order(&t),
-    };
-    let inverse = ordering::inverse(&order);
-    let zeros = vec![0.0; irn.len()];
-    let b = crate::pattern::upper_csc(&t, &inverse, &zeros);
-    let s = crate::ldl::Symbolic::new(&b);
-    let lnz = s.lnz();
-    order_to_ikeep(&order, ikeep);
+    let given = (iflag == 1).then(|| order_from_ikeep(n, ikeep)).flatten();
+    let plan = plan::plan(n, irn, icn, given);
+    let (t, tree) = (&plan.triplets, &plan.tree);
+    let lnz = tree.lnz();
+    order_to_ikeep(&tree.order, ikeep);
     if t.out_of_range > 0 {
         info[0] = 1;
         info[1] = t.out_of_range as i32;
@@ -149,13 +142,13 @@ pub fn analyse(
     info[5] = liw;
     info[6] = lnz as i32 + n as i32;
     info[7] = liw;
-    let ops =
-        s.lp.windows(2)
-            .map(|w| {
-                let c = (w[1] - w[0]) as f64;
-                c * (c + 3.0) / 2.0
-            })
-            .sum();
+    let ops = (0..tree.len())
+        .map(|s| {
+            let c = (tree.first[s + 1] - tree.first[s]) as f64;
+            let m = c + tree.rows[s].len() as f64;
+            c * m * m
+        })
+        .sum();
     Analysis {
         nsteps: n as i32,
         ops,
@@ -184,12 +177,11 @@ pub fn factorise(
         info[1] = nz as i32;
         return 0;
     }
-    let t = Triplets::new(n, irn, icn);
-    let order = order_from_ikeep(n, ikeep).unwrap_or_else(|| ordering::amd_order(&t));
-    let f = factor::factorize(&t, &a[..nz], order, tests(cntl));
-    let lnz = f.symbolic.lnz();
+    let plan = plan::plan(n, irn, icn, order_from_ikeep(n, ikeep));
+    let f = factor::factorize_on(&plan.triplets, &plan.tree, &a[..nz], tests(cntl));
+    let lnz = f.lnz();
     let (la, liw) = (workspace::la_needed(n, lnz), workspace::liw_needed(n, lnz));
-    order_to_ikeep(&f.order, ikeep);
+    order_to_ikeep(&f.static_order, ikeep);
     if iw.len() < liw {
         info[0] = -3;
         info[1] = liw as i32;
@@ -207,7 +199,7 @@ pub fn factorise(
     }
     info[8] = la as i32;
     info[9] = liw as i32;
-    info[13] = 0;
+    info[13] = f.blocks.two_by_two as i32;
     info[14] = f.negative as i32;
     n as i32
 }
