@@ -42,6 +42,8 @@ fn bad_command_lines_exit_2() {
         vec!["simulate", s, "--torques", &sol, "--intervals", "20"],
         vec!["sweep", s, "--vary", "T=1:2"],
         vec!["sweep", "--merge", "x", "--vary", "T=1"],
+        vec!["solve", s, "--linear-solver", "nope"],
+        vec!["solve", s, "--linear-solver", "wsmp"],
     ];
     for args in &cases {
         let o = run_in(&dir, args);
@@ -219,4 +221,48 @@ fn simulate_refuses_a_redundant_solutions_controls() {
         err(&o)
     );
     assert!(!dir.join("sim").exists());
+}
+
+/// A run-time linear solver whose library the dynamic loader cannot find (no HSL, no
+/// Pardiso on this machine unless LD_LIBRARY_PATH names one) is refused before Ipopt,
+/// by `check` as well as `solve`, naming the field, the library and the fix; Ipopt
+/// itself would only report an invalid option (exit 9) after building the problem.
+#[test]
+fn a_linear_solver_that_cannot_be_loaded_is_refused_before_ipopt() {
+    let dir = fresh("linear_solver");
+    for (solver, library) in [
+        ("ma57", "libhsl.so"),
+        ("ma97", "libhsl.so"),
+        ("pardiso", "libpardiso.so"),
+    ] {
+        let line = format!("linear_solver = \"{solver}\"\n");
+        let in_solver = finger(&[("[solver]\n", &format!("[solver]\n{line}"))]);
+        let in_options = finger(&[(
+            "[report]\n",
+            &format!("[solver.options]\n{line}\n[report]\n"),
+        )]);
+        for (table, text) in [("[solver]", in_solver), ("[solver.options]", in_options)] {
+            let file = dir.join(format!("{solver}.toml"));
+            std::fs::write(&file, text).unwrap();
+            let f = file.to_str().unwrap();
+            for cmd in ["check", "solve"] {
+                let o = run_in(&dir, &[cmd, f]);
+                let e = err(&o);
+                assert_eq!(code(&o), Some(1), "{cmd} {table} {solver}: {e}");
+                assert!(e.contains("linear_solver") && e.contains(library), "{e}");
+                assert!(e.contains("mumps") && e.contains(f), "{e}");
+            }
+        }
+        let o = run_in(
+            &dir,
+            &[
+                "solve",
+                finger_path().to_str().unwrap(),
+                "--linear-solver",
+                solver,
+            ],
+        );
+        assert_eq!(code(&o), Some(1), "--linear-solver {solver}: {}", err(&o));
+        assert!(err(&o).contains(library), "{}", err(&o));
+    }
 }

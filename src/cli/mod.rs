@@ -126,7 +126,8 @@ pub struct Overrides {
     quiet: bool,
     /// Ipopt's linear solver: mumps (default) or dmocc (dmocc's own KKT
     /// solver); overrides solver.linear_solver.
-    #[arg(long, value_name = "SOLVER")]
+    #[arg(long, value_name = "SOLVER",
+          value_parser = clap::builder::PossibleValuesParser::new(dmocc::ipopt::LINEAR_SOLVERS))]
     linear_solver: Option<String>,
 }
 

@@ -37,12 +37,8 @@ pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scena
         s.options.starts = k;
     }
     if let Some(ls) = &o.linear_solver {
-        if !dmocc::ipopt::LINEAR_SOLVERS.contains(&ls.as_str()) {
-            return Err(format!(
-                "--linear-solver {ls}: use one of {}",
-                dmocc::ipopt::LINEAR_SOLVERS.join(", ")
-            ));
-        }
+        dmocc::ipopt::linear_solver_availability(ls)
+            .map_err(|why| format!("--linear-solver {ls}: {why}"))?;
         s.options.settings.linear_solver = Some(ls.clone());
     }
     if let Some(name) = criterion {

@@ -13,7 +13,8 @@
 //! that Ipopt loads the user's HSL as usual. Both happen under the solve
 //! lock, so the two never mix within one solve.
 
-use std::os::raw::c_int;
+use std::ffi::CString;
+use std::os::raw::{c_char, c_int, c_void};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use dmocc_kkt::ffi::{self, Ma27Ad, Ma27Bd, Ma27Cd, Ma27Id};
@@ -23,15 +24,79 @@ use super::settings::OptionValue;
 /// The value of `linear_solver` that selects dmocc's solver.
 pub const DMOCC: &str = "dmocc";
 
-/// The values of `linear_solver` dmocc accepts: Ipopt 3.11's own names and
-/// `dmocc`.
+/// The values of `linear_solver` dmocc accepts: `mumps` (built into
+/// Debian's Ipopt), `dmocc`, and the solvers Ipopt's loader opens at run
+/// time (`ma27` ... `ma97` from `libhsl.so`, `pardiso` from
+/// `libpardiso.so`), which [`availability`] checks before a solve.
+/// (Debian's Ipopt has no WSMP, and a `custom` solver needs Ipopt's C++
+/// interface, so neither is offered.)
 pub const LINEAR_SOLVERS: &[&str] = &[
-    "mumps", DMOCC, "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso", "wsmp", "custom",
+    "mumps", DMOCC, "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso",
 ];
 
 extern "C" {
     fn LSL_setMA27(ma27ad: Ma27Ad, ma27bd: Ma27Bd, ma27cd: Ma27Cd, ma27id: Ma27Id);
     fn LSL_unloadHSL() -> c_int;
+    fn dlopen(filename: *const c_char, flags: c_int) -> *mut c_void;
+    fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+    fn dlclose(handle: *mut c_void) -> c_int;
+}
+
+/// `RTLD_LAZY` of glibc's `<dlfcn.h>`.
+const RTLD_LAZY: c_int = 1;
+
+/// The shared library and the entry point Ipopt's loader needs for a
+/// run-time linear solver, or `None` for one built in (`mumps`, `dmocc`).
+fn run_time_library(name: &str) -> Option<(&'static str, &'static str)> {
+    match name {
+        "ma27" => Some(("libhsl.so", "ma27ad_")),
+        "ma57" => Some(("libhsl.so", "ma57ad_")),
+        "ma77" => Some(("libhsl.so", "ma77_analyse_d")),
+        "ma86" => Some(("libhsl.so", "ma86_factor_d")),
+        "ma97" => Some(("libhsl.so", "ma97_factor_d")),
+        "pardiso" => Some(("libpardiso.so", "pardiso")),
+        _ => None,
+    }
+}
+
+/// Whether `symbol` can be found in the shared library `file` as the
+/// dynamic loader finds it (LD_LIBRARY_PATH, the cache, the system paths).
+fn loadable(file: &str, symbol: &str) -> bool {
+    let (Ok(file), Ok(symbol)) = (CString::new(file), CString::new(symbol)) else {
+        return false;
+    };
+    // SAFETY: dlopen/dlsym/dlclose with valid NUL-terminated strings; the
+    // handle is closed before return and no symbol is called.
+    unsafe {
+        let handle = dlopen(file.as_ptr(), RTLD_LAZY);
+        if handle.is_null() {
+            return false;
+        }
+        let found = !dlsym(handle, symbol.as_ptr()).is_null();
+        dlclose(handle);
+        found
+    }
+}
+
+/// Checks that Ipopt will find the linear solver `name` before a solve:
+/// `Err` with the reason and the fix when it is not one of
+/// [`LINEAR_SOLVERS`], or when its shared library (or the routine in it)
+/// cannot be loaded, which Ipopt would report only as an invalid option.
+pub fn availability(name: &str) -> Result<(), String> {
+    if !LINEAR_SOLVERS.contains(&name) {
+        return Err(format!(
+            "`{name}` is not a linear solver; use one of {}",
+            LINEAR_SOLVERS.join(", ")
+        ));
+    }
+    match run_time_library(name) {
+        Some((file, symbol)) if !loadable(file, symbol) => Err(format!(
+            "`{name}` needs {file} with `{symbol}`, which the dynamic loader does not find \
+             (Debian's Ipopt has only MUMPS built in); install it and put its folder on \
+             LD_LIBRARY_PATH, or use `mumps` or `dmocc`"
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Whether Ipopt's MA27 pointers are ours.

@@ -28,7 +28,9 @@ pub use derivative_check::{
     KindSummary,
 };
 pub use error::Error;
-pub use linear_solver::{DMOCC as LINEAR_SOLVER_DMOCC, LINEAR_SOLVERS};
+pub use linear_solver::{
+    availability as linear_solver_availability, DMOCC as LINEAR_SOLVER_DMOCC, LINEAR_SOLVERS,
+};
 pub use problem::{Problem, Scaling};
 pub use scaled::Scaled;
 pub use settings::{DerivativeTest, MuStrategy, OptionValue, Settings};

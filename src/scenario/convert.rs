@@ -1278,12 +1278,9 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         options.seed = seed;
     }
     if let Some(ls) = &s.linear_solver {
-        if !crate::ipopt::LINEAR_SOLVERS.contains(&ls.as_str()) {
-            return Err(ctx.err(
-                "solver.linear_solver",
-                format!("`{ls}` is not a linear solver"),
-                format!("use one of {}", crate::ipopt::LINEAR_SOLVERS.join(", ")),
-            ));
+        if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
+            let (what, fix) = why.split_once("; ").unwrap_or((why.as_str(), ""));
+            return Err(ctx.err("solver.linear_solver", what.to_string(), fix.to_string()));
         }
         options.settings.linear_solver = Some(ls.clone());
     }
@@ -1303,6 +1300,12 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
                     .to_string(),
                 "leave it out: dmocc writes Ipopt's iteration history into solution.json, and every option goes into [solver.options]",
             ));
+        }
+        if let (true, toml::Value::String(ls)) = (name == "linear_solver", value) {
+            if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
+                let (what, fix) = why.split_once("; ").unwrap_or((why.as_str(), ""));
+                return Err(ctx.err(field, what.to_string(), fix.to_string()));
+            }
         }
         if dedicated {
             return Err(ctx.err(
