@@ -380,6 +380,15 @@ fn settings_validate_catches_obvious_errors() {
             linear_solver: Some(String::new()),
             ..Settings::default()
         },
+        // Not a solver, and one whose library the loader does not find here.
+        Settings {
+            linear_solver: Some("wsmp".into()),
+            ..Settings::default()
+        },
+        Settings {
+            linear_solver: Some("ma57".into()),
+            ..Settings::default()
+        },
         Settings::default().with_option("", 1),
     ];
     for s in bad {

@@ -216,6 +216,7 @@ impl Settings {
         }
         if let Some(s) = &self.linear_solver {
             c_string_ok("linear_solver", s)?;
+            super::linear_solver::availability(s).map_err(|why| invalid("linear_solver", why))?;
         }
         if let Some(b) = self.bound_relax_factor {
             if !(b.is_finite() && b >= 0.0) {
