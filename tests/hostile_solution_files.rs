@@ -58,7 +58,42 @@ fn crafted() -> Vec<(&'static str, Value)> {
     let mut jerk = v.clone();
     jerk["jerk"].as_array_mut().unwrap().pop();
     cases.push(("jerk", jerk));
+    // Non-finite numbers (as the writer spells them) in each trajectory array.
+    for (field, row) in [
+        ("t", None),
+        ("u", Some(0)),
+        ("tau", Some(1)),
+        ("tip", Some(2)),
+    ] {
+        let mut nan = v.clone();
+        match row {
+            None => nan[field][7] = json!("inf"),
+            Some(c) => nan[field][7][c] = json!("nan"),
+        }
+        cases.push((field, nan));
+    }
     cases
+}
+
+#[test]
+fn a_non_finite_number_is_refused_with_its_row() {
+    for (field, v) in crafted().into_iter().rev().take(4) {
+        let e = SolutionFile::parse(&v.to_string(), "crafted.json").unwrap_err();
+        assert!(e.to_string().contains("row 7"), "{field}: {e}");
+    }
+}
+
+#[test]
+fn a_missing_field_is_named_and_not_blamed_on_its_neighbour() {
+    let (_, v) = documented();
+    for field in ["status", "u", "dt"] {
+        let mut w = v.clone();
+        w.as_object_mut().unwrap().remove(field);
+        let e = SolutionFile::parse(&w.to_string(), "crafted.json").unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains(&format!("missing field `{field}`")), "{e}");
+        assert!(!e.contains("field `report`"), "{e}");
+    }
 }
 
 #[test]

@@ -375,7 +375,12 @@ impl SolutionFile {
             SolutionFileError::Format {
                 path: path.to_string(),
                 message: match field {
-                    Some(f) if !e.to_string().contains(&format!("`{f}`")) => {
+                    // A missing field is reported at the end of the object, after the
+                    // last key: that key is not the culprit.
+                    Some(f)
+                        if !e.to_string().contains(&format!("`{f}`"))
+                            && !e.to_string().starts_with("missing field") =>
+                    {
                         format!("field `{f}`: {e}")
                     }
                     _ => e.to_string(),
@@ -434,16 +439,21 @@ impl SolutionFile {
                 format!("needs N + 1 = {} rows of 3", self.n + 1),
             ));
         }
-        let finite = self
-            .u
-            .iter()
-            .chain(&self.tau)
-            .chain(&self.tip)
-            .flatten()
-            .chain(&self.t)
-            .all(|v| v.is_finite());
-        if !finite {
-            return Err(bad("u/tau/tip/t", "holds a non-finite number".into()));
+        let t_rows: Vec<Vec<f64>> = self.t.iter().map(|&t| vec![t]).collect();
+        for (field, rows) in [
+            ("t", &t_rows),
+            ("u", &self.u),
+            ("tau", &self.tau),
+            ("tip", &self.tip),
+        ] {
+            if let Some((k, v)) = first_non_finite(rows) {
+                return Err(bad(
+                    field,
+                    format!(
+                        "row {k} holds {v}: the trajectory must be finite (was the file edited?)"
+                    ),
+                ));
+            }
         }
         // The node times t_k = k dt (to rounding): increasing from 0, as dt says.
         let tol = 1e-9 * self.dt * (self.n as f64).max(1.0);
@@ -496,6 +506,13 @@ impl SolutionFile {
         }
         Ok(())
     }
+}
+
+/// The first row index and value of `rows` that is not finite.
+fn first_non_finite(rows: &[Vec<f64>]) -> Option<(usize, f64)> {
+    rows.iter()
+        .enumerate()
+        .find_map(|(k, r)| r.iter().find(|v| !v.is_finite()).map(|&v| (k, v)))
 }
 
 /// The top-level field of a JSON object whose value contains the position (1-based line
