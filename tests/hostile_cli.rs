@@ -54,7 +54,7 @@ fn bad_command_lines_exit_2() {
     assert!(err(&o).contains("--criteria"), "{}", err(&o));
     // --help documents every code used.
     let help = String::from_utf8(run_in(&dir, &["--help"]).stdout).unwrap();
-    for c in ["0 ", "1 ", "2 ", "7 ", "8 ", "9 ", "130"] {
+    for c in ["0 ", "1 ", "2 ", "7 ", "8 ", "9 ", "10 ", "130"] {
         assert!(help.contains(&format!("  {c}")), "--help lacks {c}: {help}");
     }
 }

@@ -63,9 +63,12 @@ const EXIT_CODES: &str = "\
 Exit status:
   0  Solve_Succeeded
   1  bad input (scenario, solution or torque file; also a problem that cannot be posed,
-     e.g. a target component the point can never reach, or an [solver.options] entry
-     Ipopt refuses): the message names file, line, column, field and fix
-  2  bad command line (unknown option, --starts 0, --intervals 1, an unknown --criterion)
+     e.g. a target component the point can never reach, an [solver.options] entry
+     Ipopt refuses, a linear solver whose library is missing, or a --vary that names no
+     field of the scenario or gives it a value it cannot take): the message names file,
+     line, column, field and fix
+  2  bad command line (unknown option, --starts 0, --intervals 1, an unknown --criterion
+     or --linear-solver, a --vary that is not PATH=V1,V2,... or PATH=A:B:K)
   3  Solved_To_Acceptable_Level
   4  Infeasible_Problem_Detected
   5  Maximum_Iterations_Exceeded / Maximum_CpuTime_Exceeded
@@ -74,9 +77,10 @@ Exit status:
   8  Invalid_Number_Detected or an evaluation error in a callback
   9  any other failure (other Ipopt statuses, a simulation that does not converge,
      an output file that cannot be written)
+  10  compare/plot: everything solved but a figure or criterion was left out (listed in
+     the report)
   130  a second Ctrl-C (or SIGTERM) while the first is being handled: quit at once,
      without writing
- 10  compare/plot: everything solved but a figure or criterion was left out (listed in the report)
 A failed solve still writes its last iterate with its status.";
 
 /// Structure-preserving optimal control of constrained multibody systems (DMOCC).
