@@ -336,12 +336,13 @@ fn five_finger_hand_in_code_equals_the_file() {
 
 #[test]
 fn index_finger_muscles_in_code_equals_the_file() {
-    // The skeleton: the canonical finger with the default per-step bound; its torque
-    // criterion is the files' zero-weight placeholder (the muscle criterion is separate).
+    // The skeleton: the canonical finger without the per-step bound (the file's
+    // `max_step_deg = "off"`); its torque criterion is the file's zero-weight placeholder
+    // (the muscle criterion is separate).
     let placeholder = Criterion {
         terms: vec![(0.0, Arc::new(MinEffort))],
     };
-    let (base, options) = index_finger(Some(30.0))
+    let (base, options) = index_finger(None)
         .weighted_criterion(placeholder)
         .build_with_options()
         .unwrap();

@@ -252,7 +252,13 @@ fn a_terminated_or_killed_parent_takes_its_workers_along() {
             let f = SolutionFile::read(&dir.join("out/solution.json")).unwrap();
             assert!(f.starts.interrupted, "{:?}", f.starts);
             assert!(f.starts.tried >= 1 && f.starts.tried <= 4, "{:?}", f.starts);
-            assert_eq!(f.status, "User_Requested_Stop");
+            // The best start's status: the interrupted one's, or that of a start that
+            // finished before the signal (the interruption is recorded either way).
+            assert!(
+                f.status == "User_Requested_Stop" || f.status == "Solve_Succeeded",
+                "{}",
+                f.status
+            );
         }
     }
 }

@@ -100,8 +100,14 @@ pub fn solve_and_write(
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
         .map_err(|e| e.to_string())?;
-    let mut file =
-        SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res).with_muscles(p, &sol);
+    let mut file = SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res)
+        .with_report(
+            &p.base,
+            &sol.solution.trajectory,
+            s.report.options.clone(),
+            &s.report.points,
+        )
+        .with_muscles(p, &sol);
     // The name the folder, the summary line and the report use.
     file.criterion = label.to_string();
     file.write(&dir.join("solution.json"))

@@ -251,6 +251,63 @@ impl MultibodySystem {
         &self.subtree[j]
     }
 
+    /// Which pairs of joint coordinates lie on one path from the base: entry
+    /// `i * d + j` (d = [`Self::dofs`]) is true when the joint of coordinate i is the
+    /// joint of coordinate j, one of its ancestors or one of its descendants.
+    ///
+    /// Body b's configuration q_b = F_b(u) depends only on the coordinates of the
+    /// joints on its path to the base, and the reduced equations of coordinate i,
+    /// P_i(q)^T r(q), sum over the bodies moved by its joint. So every derivative
+    /// d(row i)/du_j, every second derivative of a body's quantities d^2/du_i du_j, and
+    /// so the reduced Jacobian and Hessian of the dynamics, vanish identically off this
+    /// pattern: for a tree of branches (a hand's fingers) it removes the couplings
+    /// between branches. O(sum of subtree sizes x joint dofs^2).
+    pub fn coupled_coordinates(&self) -> Vec<bool> {
+        let d = self.dofs();
+        let mut coupled = vec![false; d * d];
+        for (a, ja) in self.joints.iter().enumerate() {
+            let ra = self.dof_offset[a]..self.dof_offset[a] + ja.kind.dofs();
+            for &k in &self.subtree[a] {
+                let b = self.joint_of_body[k];
+                let rb = self.dof_offset[b]..self.dof_offset[b] + self.joints[b].kind.dofs();
+                for i in ra.clone() {
+                    for j in rb.clone() {
+                        coupled[i * d + j] = true;
+                        coupled[j * d + i] = true;
+                    }
+                }
+            }
+        }
+        coupled
+    }
+
+    /// Which pairs of joint coordinates lie below one joint on the base (one component
+    /// of the tree), row-major d x d: the reduced mass matrix P^T M P is block diagonal
+    /// over the components, and so is its inverse.
+    pub fn same_component(&self) -> Vec<bool> {
+        let d = self.dofs();
+        let mut root = vec![0usize; self.joints.len()];
+        for &j in &self.order {
+            root[j] = match self.joints[j].parent {
+                Some(p) => root[self.joint_of_body[p]],
+                None => j,
+            };
+        }
+        let mut of_coordinate = vec![0usize; d];
+        for (j, joint) in self.joints.iter().enumerate() {
+            for i in 0..joint.kind.dofs() {
+                of_coordinate[self.dof_offset[j] + i] = root[j];
+            }
+        }
+        let mut same = vec![false; d * d];
+        for i in 0..d {
+            for j in 0..d {
+                same[i * d + j] = of_coordinate[i] == of_coordinate[j];
+            }
+        }
+        same
+    }
+
     /// The dof tree of a system without spherical or free joints.
     pub(crate) fn dof_tree(&self) -> Option<&Arc<DofTree>> {
         self.dof_tree.as_ref()

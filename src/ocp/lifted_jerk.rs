@@ -42,6 +42,9 @@ pub struct LiftedJerk {
     terms: Vec<(f64, BodyPoint)>,
     /// Integer stencils: (node, coefficient) per s = -2..N-1.
     stencils: Vec<Vec<(usize, f64)>>,
+    /// The joint coordinates each term's point depends on (its body's root path,
+    /// increasing): its rows and Hessian blocks are handed to Ipopt on these only.
+    term_dofs: Vec<Vec<usize>>,
     nx_inner: usize,
     m_inner: usize,
     dt: f64,
@@ -90,10 +93,15 @@ impl LiftedJerk {
         let nx_inner = inner.num_variables();
         let m_inner = inner.num_constraints();
         let stencils = jerk_stencils(n, 1.0, true);
+        let term_dofs = terms
+            .iter()
+            .map(|(_, p)| super::rotation_steps::ancestor_dofs(&inner.problem().system, p.body))
+            .collect();
         let mut t = LiftedJerk {
             inner,
             terms,
             stencils,
+            term_dofs,
             nx_inner,
             m_inner,
             dt,
@@ -178,7 +186,6 @@ impl LiftedJerk {
     }
 
     fn build_structures(&mut self, start: &Iterate) {
-        let d = self.inner.layout().dofs;
         let mut jac = self.inner.jacobian_structure();
         self.inner_jacobian_len = jac.len();
         for ti in 0..self.terms.len() {
@@ -187,7 +194,7 @@ impl LiftedJerk {
                     let row = self.k_row(ti, s, c);
                     jac.push((row, self.k_index(ti, s, c)));
                     for &(m, _) in st {
-                        for i in 0..d {
+                        for &i in &self.term_dofs[ti] {
                             if let Some(j) = self.u_index(Var::U(m, i)) {
                                 jac.push((row, j));
                             }
@@ -211,13 +218,15 @@ impl LiftedJerk {
                 entries.push(e);
             }
         };
-        for m in 0..start.nodes.len() {
-            for i in 0..d {
-                for j in 0..=i {
-                    if let (Some(a), Some(b)) =
-                        (self.u_index(Var::U(m, i)), self.u_index(Var::U(m, j)))
-                    {
-                        push((a.max(b), a.min(b)), &mut entries);
+        for dofs in &self.term_dofs {
+            for m in 0..start.nodes.len() {
+                for (x, &i) in dofs.iter().enumerate() {
+                    for &j in &dofs[..=x] {
+                        if let (Some(a), Some(b)) =
+                            (self.u_index(Var::U(m, i)), self.u_index(Var::U(m, j)))
+                        {
+                            push((a.max(b), a.min(b)), &mut entries);
+                        }
                     }
                 }
             }
@@ -330,9 +339,8 @@ impl Problem for LiftedJerk {
         }
         self.cached(x);
         let it = &self.cache.as_ref().expect("cached").1;
-        let d = self.dofs();
         let mut k = inner_len;
-        for (_, point) in &self.terms {
+        for ((_, point), dofs) in self.terms.iter().zip(&self.term_dofs) {
             let dx: Vec<nalgebra::DMatrix<f64>> =
                 it.nodes.iter().map(|node| point.jacobian(node)).collect();
             for st in &self.stencils {
@@ -343,7 +351,7 @@ impl Problem for LiftedJerk {
                         if !self.has_node(m) {
                             continue;
                         }
-                        for i in 0..d {
+                        for &i in dofs {
                             values[k] = -coef * dx[m][(c, i)];
                             k += 1;
                         }
@@ -376,7 +384,6 @@ impl Problem for LiftedJerk {
         }
         self.cached(x);
         let it = &self.cache.as_ref().expect("cached").1;
-        let d = self.dofs();
         let inv = 2.0 / self.dt.powi(5);
         for (ti, (w, point)) in self.terms.iter().enumerate() {
             // Row (s, c) contributes -lambda_{sc} c_{sm} D^2 x_c(u_m) at every node m.
@@ -397,8 +404,9 @@ impl Problem for LiftedJerk {
                     continue;
                 }
                 let block = point.hessian_contracted(&it.nodes[mm], wv);
-                for i in 0..d {
-                    for j in 0..=i {
+                let dofs = &self.term_dofs[ti];
+                for (x, &i) in dofs.iter().enumerate() {
+                    for &j in &dofs[..=x] {
                         let a = self.u_index(Var::U(mm, i)).expect("a variable node");
                         let b = self.u_index(Var::U(mm, j)).expect("a variable node");
                         values[self.hessian_index[&(a.max(b), a.min(b))]] += block[(i, j)];
@@ -458,10 +466,6 @@ impl LiftedJerk {
             d.extend(std::iter::repeat_n(f, per_term));
         }
         d
-    }
-
-    fn dofs(&self) -> usize {
-        self.inner.layout().dofs
     }
 
     fn has_node(&self, m: usize) -> bool {

@@ -22,7 +22,7 @@
 //! Joint-angle and torque bounds are variable bounds. The constraint Jacobian and the
 //! Hessian of the Lagrangian are exact and banded: each node couples to its neighbours
 //! only (to three on either side for the jerk criteria), so their cost grows linearly in N.
-use super::criteria::Context;
+use super::criteria::{Context, TermCoupling};
 use super::iterate::{momentum_term, Iterate};
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::rotation_steps::{self, RotationStepRow};
@@ -125,6 +125,12 @@ pub struct Transcription {
     rotation_rows: Vec<RotationStepRow>,
     /// The joint coordinates each body's orientation depends on.
     body_dofs: Vec<Vec<usize>>,
+    /// `MultibodySystem::coupled_coordinates`: the (i, j) pairs of joint coordinates on
+    /// one root path, row-major d x d. The dynamics' Jacobian and Hessian blocks, and
+    /// the Hessians of the built-in terms, are handed to Ipopt on these pairs only.
+    coupled: Vec<bool>,
+    /// `MultibodySystem::same_component`, for terms of [`TermCoupling::Components`].
+    same_component: Vec<bool>,
     custom_rows: Vec<super::custom::CustomRows>,
     /// Factor of each custom row (from the first custom row on), see
     /// [`Transcription::custom_row_scales`].
@@ -270,11 +276,15 @@ impl Transcription {
             .collect();
         let (custom_rows, row) = super::custom::layout_rows(&problem, &layout, start, row)
             .map_err(ProblemError::Invalid)?;
+        let coupled = problem.system.coupled_coordinates();
+        let same_component = problem.system.same_component();
         let mut t = Transcription {
             path_rows,
             step_rows,
             rotation_rows,
             body_dofs,
+            coupled,
+            same_component,
             custom_rows,
             custom_scales: Vec::new(),
             rotational: super::quality::rotational_dofs(&problem.system),
@@ -764,7 +774,9 @@ impl Transcription {
                 let m = (rows.node as isize + z) as usize;
                 for i in 0..d {
                     for j in 0..d {
-                        emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
+                        if self.coupled[i * d + j] {
+                            emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
+                        }
                     }
                 }
             }
@@ -872,7 +884,7 @@ impl Transcription {
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
-    fn add_hessian(&self, it: &Iterate, sigma: f64, lambda: &[f64], sink: &mut dyn HessianSink) {
+    fn add_hessian(&self, it: &Iterate, sigma: f64, lambda: &[f64], all: &mut dyn HessianSink) {
         let ctx = self.context();
         struct Scaled<'s> {
             inner: &'s mut dyn HessianSink,
@@ -885,11 +897,23 @@ impl Transcription {
         }
         for (w, term) in &self.problem.criterion.terms {
             let mut scaled = Scaled {
-                inner: sink,
+                inner: all,
                 factor: sigma * w,
             };
-            term.hessian(&ctx, it, &mut scaled);
+            match term.coupling() {
+                TermCoupling::RootPaths => {
+                    term.hessian(&ctx, it, &mut self.masked(&mut scaled, &self.coupled))
+                }
+                TermCoupling::Components => term.hessian(
+                    &ctx,
+                    it,
+                    &mut self.masked(&mut scaled, &self.same_component),
+                ),
+                TermCoupling::All => term.hessian(&ctx, it, &mut scaled),
+            }
         }
+        // Every other term below but the custom rows couples root paths only.
+        let sink = &mut self.masked(all, &self.coupled);
         for rows in &self.dynamics_rows {
             let d = self.layout.dofs;
             let mu = DVector::from_column_slice(&lambda[rows.first_row..rows.first_row + d]);
@@ -934,7 +958,17 @@ impl Transcription {
             add_u_block(sink, pr.node, pr.node, &block, 1.0);
         }
         self.add_rotation_hessian(it, lambda, sink);
-        super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, sink);
+        super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, all);
+    }
+
+    /// `sink` restricted to the pairs of joint coordinates of `mask` (`coupled` or
+    /// `same_component`); entries of other variables pass unchanged.
+    fn masked<'s>(&'s self, sink: &'s mut dyn HessianSink, mask: &'s [bool]) -> TreeMasked<'s> {
+        TreeMasked {
+            inner: sink,
+            coupled: mask,
+            d: self.layout.dofs,
+        }
     }
 
     fn cached(&mut self, x: &[f64]) -> &Iterate {
@@ -952,6 +986,31 @@ impl Transcription {
             self.cache = Some((x.to_vec(), it));
         }
         &self.cache.as_ref().expect("filled above").1
+    }
+}
+
+/// A Hessian sink that drops the entries H(u_{m,i}, u_{m',j}) of coordinates i, j off a
+/// mask: on different branches of the tree (the dynamics, terms of one body point), or
+/// in different components (the kinetic energy), where they vanish identically.
+struct TreeMasked<'s> {
+    inner: &'s mut dyn HessianSink,
+    coupled: &'s [bool],
+    d: usize,
+}
+
+impl HessianSink for TreeMasked<'_> {
+    fn add(&mut self, a: Var, b: Var, value: f64) {
+        // A torque tau_i acts on coordinate i: its pairs are masked as the coordinate's.
+        let coordinate = |v: Var| match v {
+            Var::U(_, i) | Var::Tau(_, i) => Some(i),
+            _ => None,
+        };
+        if let (Some(i), Some(j)) = (coordinate(a), coordinate(b)) {
+            if !self.coupled[i * self.d + j] {
+                return;
+            }
+        }
+        self.inner.add(a, b, value);
     }
 }
 

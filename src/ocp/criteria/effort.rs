@@ -9,6 +9,11 @@ use crate::ocp::variables::{GradientSink, HessianSink, Var};
 pub struct MinEffort;
 
 impl CostTerm for MinEffort {
+    /// A sum over nodes of torques, joint coordinates one by one or one body point: no
+    /// coupling between branches.
+    fn coupling(&self) -> super::TermCoupling {
+        super::TermCoupling::RootPaths
+    }
     fn name(&self) -> String {
         "min_effort".into()
     }

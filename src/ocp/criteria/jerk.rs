@@ -165,6 +165,11 @@ fn hessian(signal: &dyn Signal, it: &Iterate, rest: bool, sink: &mut dyn Hessian
 }
 
 impl CostTerm for MinJerk {
+    /// A sum over nodes of torques, joint coordinates one by one or one body point: no
+    /// coupling between branches.
+    fn coupling(&self) -> super::TermCoupling {
+        super::TermCoupling::RootPaths
+    }
     fn rest_jerk_point(&self) -> Option<&BodyPoint> {
         self.rest_nodes.then_some(&self.point)
     }
@@ -187,6 +192,11 @@ impl CostTerm for MinJerk {
 }
 
 impl CostTerm for MinAngularJerk {
+    /// A sum over nodes of torques, joint coordinates one by one or one body point: no
+    /// coupling between branches.
+    fn coupling(&self) -> super::TermCoupling {
+        super::TermCoupling::RootPaths
+    }
     fn name(&self) -> String {
         "min_angular_jerk".into()
     }

@@ -99,6 +99,10 @@ fn locals(ctx: &Context, it: &Iterate) -> std::sync::Arc<Locals> {
 }
 
 impl CostTerm for MinKineticEnergy {
+    /// 1/2 pi^T Mr^{-1} pi: Mr^{-1} couples the branches of one component of the tree.
+    fn coupling(&self) -> super::TermCoupling {
+        super::TermCoupling::Components
+    }
     fn name(&self) -> String {
         "min_kinetic_energy".into()
     }

@@ -29,6 +29,23 @@ pub struct Context<'a> {
     pub dynamics: &'a ReducedDynamics,
 }
 
+/// The pairs of joint coordinates (i, j) on which a cost term's Hessian in u can be
+/// non-zero.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TermCoupling {
+    /// Coordinates on one root path of the tree
+    /// ([`MultibodySystem::coupled_coordinates`]): terms of torques, of coordinates one
+    /// by one, of one body point, or sums of such over bodies.
+    RootPaths,
+    /// Coordinates below one joint on the base
+    /// ([`MultibodySystem::same_component`]): terms through the reduced mass matrix's
+    /// inverse (the kinetic energy from the discrete momenta), which couples the
+    /// branches of one component but not separate components.
+    Components,
+    /// Any pair.
+    All,
+}
+
 /// One cost term J(u, tau) of a criterion.
 pub trait CostTerm: Debug + Send + Sync {
     /// The criterion's name, as in scenario files (`min_effort`, ...).
@@ -43,6 +60,13 @@ pub trait CostTerm: Debug + Send + Sync {
     /// [`crate::ocp::lifted_jerk`]); None for every other term.
     fn rest_jerk_point(&self) -> Option<&BodyPoint> {
         None
+    }
+    /// Which pairs of joint coordinates the term's Hessian can couple (see
+    /// [`TermCoupling`]); the transcription hands Ipopt only those entries. The
+    /// default, [`TermCoupling::All`], keeps every entry the term emits (a custom term
+    /// may couple two branches, say the distance between two fingertips).
+    fn coupling(&self) -> TermCoupling {
+        TermCoupling::All
     }
     /// Whether the term applies to `problem` (its grid, its nodes); the message says why
     /// not. [`OptimalControlProblem::validate`](crate::ocp::OptimalControlProblem::validate)

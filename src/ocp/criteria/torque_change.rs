@@ -9,6 +9,11 @@ use crate::ocp::variables::{GradientSink, HessianSink, Var};
 pub struct MinTorqueChange;
 
 impl CostTerm for MinTorqueChange {
+    /// A sum over nodes of torques, joint coordinates one by one or one body point: no
+    /// coupling between branches.
+    fn coupling(&self) -> super::TermCoupling {
+        super::TermCoupling::RootPaths
+    }
     fn name(&self) -> String {
         "min_torque_change".into()
     }

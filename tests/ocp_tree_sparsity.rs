@@ -1,0 +1,152 @@
+//! On a tree of branches (the five-finger hand; the same hand on a universal wrist) the
+//! transcription hands Ipopt the Jacobian and Hessian entries of coordinates on one root
+//! path only (`MultibodySystem::coupled_coordinates`): the derivative checker finds every
+//! derivative exact and no non-zero outside that pattern, for every criterion and for
+//! the lifted min_jerk, and the pattern is several times smaller than the dense one.
+use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled};
+use dmocc::ocp::initial_guess::default_guess;
+use dmocc::ocp::lifted_jerk::LiftedJerk;
+use dmocc::ocp::{OptimalControlProblem, Transcription};
+use dmocc::scenario;
+
+fn hand_text() -> String {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/five_finger_hand.toml"
+    );
+    std::fs::read_to_string(path)
+        .unwrap()
+        .replace("intervals = 30", "intervals = 6")
+}
+
+/// The hand with a palm on a universal wrist: every finger's joints below one shared
+/// root joint, so that the wrist couples with everything and the fingers not at all.
+fn wristed_hand_text() -> String {
+    let text = hand_text().replace("parent = \"base\"", "parent = \"palm\"");
+    let first_joint = text.find("[[joints]]").unwrap();
+    let palm =
+        "[[bodies]]\nname = \"palm\"\nshape = { type = \"box\", size = [0.1, 0.02, 0.08] }\n\
+                density = 1100.0\n\n[[joints]]\nname = \"wrist\"\ntype = \"universal\"\n\
+                parent = \"base\"\nchild = \"palm\"\naxis = [1.0, 0.0, 0.0]\n\
+                second_axis = [0.0, 1.0, 0.0]\nbounds_deg = [[-20.0, 20.0], [-20.0, 20.0]]\n\n";
+    format!("{}{palm}{}", &text[..first_joint], &text[first_joint..])
+}
+
+fn problem(text: &str, criterion: &str) -> OptimalControlProblem {
+    let text = text.replace(
+        "name = \"min_torque_change\"",
+        &format!("name = \"{criterion}\""),
+    );
+    scenario::parse(&text, "hand.toml").unwrap().problem
+}
+
+/// The derivative checker at `x_0` + noise; `tolerance` 1e-5 but for the kinetic energy,
+/// whose Hessian's central differences of a gradient through Mr^{-1} carry rounding of
+/// about 1.5e-5 at h = 1e-6 on the wristed hand (5e-6 at h = 3e-6, 1.2e-6 at h = 1e-5:
+/// error falling as the step grows, so rounding, not a wrong entry).
+fn check<P: Problem>(nlp: P, label: &str, seed: u64, tolerance: f64) -> (usize, usize) {
+    let mut nlp = Scaled::new(nlp);
+    let mut x = vec![0.0; nlp.num_variables()];
+    nlp.initial_point(&mut x);
+    let mut s = seed | 1;
+    for v in x.iter_mut() {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        *v += 0.3 * r * (0.05 + v.abs());
+    }
+    let m = nlp.num_constraints();
+    let lambda: Vec<f64> = (0..m)
+        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
+        .collect();
+    let settings = CheckSettings {
+        step: 1e-6,
+        tolerance,
+        ..CheckSettings::default()
+    };
+    let report = check_derivatives(&mut nlp, &x, &lambda, 0.8, &settings).unwrap();
+    println!("{label}: {report}");
+    assert!(report.is_ok(), "{label}: {report}");
+    assert!(
+        report.missing.is_empty(),
+        "{label}: non-zeros outside the pattern"
+    );
+    (
+        nlp.jacobian_structure().len(),
+        nlp.hessian_structure().len(),
+    )
+}
+
+#[test]
+fn the_coupling_pattern_is_the_root_paths_of_the_tree() {
+    let hand = problem(&hand_text(), "min_effort");
+    let d = hand.system.dofs();
+    let coupled = hand.system.coupled_coordinates();
+    // Five separate chains of three: each coordinate couples with its own digit's three.
+    assert_eq!(d, 15);
+    for i in 0..d {
+        let row: Vec<usize> = (0..d).filter(|&j| coupled[i * d + j]).collect();
+        let digit = i / 3;
+        assert_eq!(row, (3 * digit..3 * digit + 3).collect::<Vec<_>>(), "{i}");
+    }
+    // On the wrist the wrist's two coordinates couple with all 17, the fingers' with the
+    // wrist's and their own digit's.
+    let wristed = problem(&wristed_hand_text(), "min_effort");
+    let d = wristed.system.dofs();
+    let coupled = wristed.system.coupled_coordinates();
+    let count = |i: usize| (0..d).filter(|&j| coupled[i * d + j]).count();
+    let wrist = wristed
+        .system
+        .dof_offset(wristed.system.joints().len() - 16);
+    assert_eq!(d, 17);
+    assert_eq!(count(wrist), 17);
+    assert_eq!(count(wrist + 1), 17);
+    let fingers = (0..d).filter(|&i| count(i) == 5).count();
+    assert_eq!(fingers, 15);
+    // Components: the hand's five digits are five; on the wrist there is one.
+    let same = hand.system.same_component();
+    assert_eq!(same.iter().filter(|&&b| b).count(), 5 * 9);
+    let same = wristed.system.same_component();
+    assert!(same.iter().all(|&b| b));
+}
+
+#[test]
+fn every_criterion_has_exact_derivatives_on_the_tree_pattern() {
+    for (label, text) in [("hand", hand_text()), ("wristed hand", wristed_hand_text())] {
+        for (k, criterion) in ["min_effort", "min_torque_change", "min_kinetic_energy"]
+            .iter()
+            .enumerate()
+        {
+            let p = problem(&text, criterion);
+            let guess = default_guess(&p);
+            let nodes = p.intervals + 1;
+            let d = p.system.dofs();
+            let (jac, _) = check(
+                Transcription::new(p, &guess).unwrap(),
+                &format!("{label}, {criterion}"),
+                31 + k as u64,
+                if *criterion == "min_kinetic_energy" {
+                    3e-5
+                } else {
+                    1e-5
+                },
+            );
+            // The dynamics alone would have 3 d^2 entries per interior node if dense; the
+            // whole pattern (targets, step bounds and all) stays below that.
+            let dense_dynamics = 3 * d * d * (nodes - 2);
+            assert!(
+                jac < dense_dynamics,
+                "{label}, {criterion}: {jac} Jacobian entries against {dense_dynamics} dense"
+            );
+        }
+        let p = problem(&text, "min_jerk");
+        let guess = default_guess(&p);
+        check(
+            LiftedJerk::new(p, &guess).unwrap(),
+            &format!("{label}, lifted min_jerk"),
+            41,
+            1e-5,
+        );
+    }
+}
