@@ -107,8 +107,35 @@ fn optimal_torques_reproduce_the_trajectory_step_by_step() {
             }
         }
         println!("{name}: max deviation over {window}-step windows {worst:.2e} rad");
-        assert!(worst <= 1e-8, "{name}: {worst:e}");
+        // tol = 1e-8 on the scaled rows leaves DEL residuals of up to about 5e-15 N m s
+        // (min_jerk), which ten steps of the forward Newton replay amplify to about
+        // 5e-8 rad; the quality section calls 1e-6 rad under-resolved.
+        assert!(worst <= 1e-7, "{name}: {worst:e}");
     }
+    // The deviation is the NLP's tolerance, not the transcription: at tol = 1e-11 the
+    // min_jerk torques reproduce its trajectory to round-off.
+    let p = index_finger_problem("min_jerk", 50).unwrap();
+    let mut tight = SolveOptions::default();
+    tight.settings.tol = 1e-11;
+    let s = solve(&p, None, &tight, &mut |_, _| true).unwrap();
+    let momenta = s.trajectory.momenta(&ReducedDynamics::new(&p.system));
+    let sim = simulate(
+        &p.system,
+        s.trajectory.dt,
+        &s.trajectory.u[0],
+        &momenta[0],
+        &s.trajectory.tau[..window],
+        &NewtonSettings::default(),
+    )
+    .unwrap();
+    let worst = sim
+        .u
+        .iter()
+        .zip(&s.trajectory.u)
+        .flat_map(|(a, b)| a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs()))
+        .fold(0.0f64, f64::max);
+    println!("min_jerk at tol 1e-11: deviation over the first {window} steps {worst:.2e} rad");
+    assert!(worst <= 1e-10, "{worst:e}");
 }
 
 /// Doubling N changes the optima of effort, torque change and kinetic energy by a few per
