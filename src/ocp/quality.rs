@@ -442,8 +442,18 @@ fn warnings(problem: &OptimalControlProblem, q: &Quality, t: &Thresholds) -> Vec
         ));
     }
     if q.replay_deviation > t.replay {
+        // A replay that lands on another root of the midpoint rule deviates by a sizeable
+        // part of a step; far below one, the deviation is the DEL rows' residual carried
+        // forward, which a tighter tol removes.
+        let largest_step = q.max_joint_step.iter().cloned().fold(0.0f64, f64::max);
+        let hint = if q.replay_deviation < 1e-3 * largest_step {
+            ": far below one step, so the DEL rows' residual, not another root: tighten \
+             `solver.tol` (e.g. 1e-12)"
+        } else {
+            ""
+        };
         out.push(format!(
-            "the windowed replay deviates by {:.2e} (threshold {:.0e})",
+            "the windowed replay deviates by {:.2e} (threshold {:.0e}){hint}",
             q.replay_deviation, t.replay
         ));
     }
