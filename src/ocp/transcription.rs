@@ -989,7 +989,7 @@ impl Transcription {
     }
 }
 
-/// A Hessian sink that drops the entries H(u_{m,i}, u_{m',j}) of coordinates i, j off a
+/// A Hessian sink that drops the entries H(v_{m,i}, v_{m',j}) (v = u or tau) of coordinates i, j off a
 /// mask: on different branches of the tree (the dynamics, terms of one body point), or
 /// in different components (the kinetic energy), where they vanish identically.
 struct TreeMasked<'s> {
@@ -1002,13 +1002,10 @@ impl HessianSink for TreeMasked<'_> {
     fn add(&mut self, a: Var, b: Var, value: f64) {
         // A torque tau_i acts on coordinate i: its pairs are masked as the coordinate's.
         let coordinate = |v: Var| match v {
-            Var::U(_, i) | Var::Tau(_, i) => Some(i),
-            _ => None,
+            Var::U(_, i) | Var::Tau(_, i) => i,
         };
-        if let (Some(i), Some(j)) = (coordinate(a), coordinate(b)) {
-            if !self.coupled[i * self.d + j] {
-                return;
-            }
+        if !self.coupled[coordinate(a) * self.d + coordinate(b)] {
+            return;
         }
         self.inner.add(a, b, value);
     }

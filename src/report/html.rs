@@ -400,27 +400,26 @@ pub fn write_all_figures(dir: &Path, solutions: &[SolutionFile]) -> Result<Writt
 }
 
 /// Writes each figure as `dir/<name>.svg` and, but for the animations, `dir/<name>.png`
-/// (skipped when the machine has no font: install fonts-dejavu-core).
+/// (skipped when the machine has no font: install fonts-dejavu-core). The PNGs are
+/// rendered on every core at once (resvg is pure Rust); the files are written in order.
 fn write_figure_files(
     dir: &Path,
     all: &[(String, String, String)],
 ) -> Result<Vec<PathBuf>, ReportError> {
+    let rendered = render_pngs(all);
     let mut paths = Vec::new();
-    for (name, _, svg) in all {
+    for ((name, _, svg), png) in all.iter().zip(rendered) {
         let path = dir.join(format!("{name}.svg"));
         write_atomically(&path, svg.as_bytes())?;
         paths.push(path);
-        if name.starts_with("animation_") {
-            continue;
-        }
-        match crate::report::png::svg_to_png(svg) {
-            Ok(png) => {
+        match png {
+            None | Some(Err(crate::report::png::PngError::NoFont)) => {}
+            Some(Ok(png)) => {
                 let path = dir.join(format!("{name}.png"));
                 write_atomically(&path, &png)?;
                 paths.push(path);
             }
-            Err(crate::report::png::PngError::NoFont) => {}
-            Err(source) => {
+            Some(Err(source)) => {
                 return Err(ReportError::Png {
                     figure: name.clone(),
                     source,
@@ -429,6 +428,42 @@ fn write_figure_files(
         }
     }
     Ok(paths)
+}
+
+type Rendered = Option<Result<Vec<u8>, crate::report::png::PngError>>;
+
+/// The PNG of every figure but the animations (`None`), rendered by up to as many threads
+/// as the machine has cores, each taking every k-th figure.
+fn render_pngs(all: &[(String, String, String)]) -> Vec<Rendered> {
+    let render = |(name, _, svg): &(String, String, String)| -> Rendered {
+        (!name.starts_with("animation_")).then(|| crate::report::png::svg_to_png(svg))
+    };
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(all.len().max(1));
+    if threads <= 1 {
+        return all.iter().map(render).collect();
+    }
+    let mut out: Vec<Rendered> = (0..all.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t..all.len())
+                        .step_by(threads)
+                        .map(|i| (i, render(&all[i])))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for w in workers {
+            // A panic while rendering one figure is that thread's; resume it here.
+            for (i, png) in w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)) {
+                out[i] = png;
+            }
+        }
+    });
+    out
 }
 
 /// Writes every figure that can be drawn (as [`write_all_figures`]) and `dir/report.html`
