@@ -175,6 +175,9 @@ pub fn run_groups(
         })
         .collect();
     let mut running: Vec<Worker> = Vec::new();
+    // Each worker's stdout reader says when its stream ends (the worker is done), so
+    // that the next start is launched at once rather than at the next poll.
+    let (done_tx, done_rx) = std::sync::mpsc::channel::<()>();
     let live = Live::new(quiet, queue.len());
     let mut next = 0;
     while next < groups.len() {
@@ -186,7 +189,7 @@ pub fn run_groups(
                 continue;
             }
             states[g].launched += 1;
-            match spawn(&groups[g], g, k) {
+            match spawn(&groups[g], g, k, &done_tx) {
                 Ok(w) => running.push(w),
                 Err(m) => {
                     states[g].waiting.insert(k, StartOutcome::Died(m));
@@ -203,7 +206,7 @@ pub fn run_groups(
             }
         }
         live.draw(&states, running.len());
-        std::thread::sleep(Duration::from_millis(20));
+        let _ = done_rx.recv_timeout(Duration::from_millis(20));
         collect_finished(&mut running, groups, &mut states);
         for g in 0..groups.len() {
             if advance(&groups[g], &mut states[g]) {
@@ -287,7 +290,8 @@ fn advance(group: &Group, st: &mut State) -> bool {
 fn collect_finished(running: &mut Vec<Worker>, groups: &[Group], states: &mut [State]) {
     let mut k = 0;
     while k < running.len() {
-        if let Ok(None) = running[k].child.try_wait() {
+        // Done when it has exited, or has closed its stdout (it is exiting: wait below).
+        if let (Ok(None), false) = (running[k].child.try_wait(), running[k].out.is_finished()) {
             k += 1;
             continue;
         }
@@ -347,7 +351,12 @@ fn cancel_all(workers: &mut Vec<Worker>) {
 }
 
 /// Starts `dmocc solve-start` for start `k` of group `g`.
-fn spawn(group: &Group, g: usize, k: usize) -> Result<Worker, String> {
+fn spawn(
+    group: &Group,
+    g: usize,
+    k: usize,
+    done: &std::sync::mpsc::Sender<()>,
+) -> Result<Worker, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot find dmocc itself: {e}"))?;
     let mut cmd = Command::new(exe);
     cmd.arg("solve-start")
@@ -366,15 +375,21 @@ fn spawn(group: &Group, g: usize, k: usize) -> Result<Worker, String> {
         .stderr(Stdio::piped())
         .spawn()
         .map_err(|e| format!("cannot start a worker: {e}"))?;
-    let drain = |mut r: Box<dyn Read + Send>| {
+    let drain = |mut r: Box<dyn Read + Send>, done: Option<std::sync::mpsc::Sender<()>>| {
         std::thread::spawn(move || {
             let mut v = Vec::new();
             let _ = r.read_to_end(&mut v);
+            if let Some(done) = done {
+                let _ = done.send(());
+            }
             v
         })
     };
-    let out = drain(Box::new(child.stdout.take().expect("piped stdout")));
-    let err = drain(Box::new(child.stderr.take().expect("piped stderr")));
+    let out = drain(
+        Box::new(child.stdout.take().expect("piped stdout")),
+        Some(done.clone()),
+    );
+    let err = drain(Box::new(child.stderr.take().expect("piped stderr")), None);
     Ok(Worker {
         group: g,
         start: k,
