@@ -4,6 +4,9 @@
 //! derivative exact and no non-zero outside that pattern, for every criterion and for
 //! the lifted min_jerk, and the pattern is several times smaller than the dense one.
 use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled};
+use dmocc::mechanics::BodyPoint;
+use dmocc::nalgebra::Vector3;
+use dmocc::ocp::custom::{CustomCost, NodeCost, NodeValues, Real};
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::lifted_jerk::LiftedJerk;
 use dmocc::ocp::{OptimalControlProblem, Transcription};
@@ -149,4 +152,49 @@ fn every_criterion_has_exact_derivatives_on_the_tree_pattern() {
             1e-5,
         );
     }
+}
+
+/// f = |x_thumb - x_index|^2 at every node: a custom term coupling two digits.
+#[derive(Debug)]
+struct Pinch(BodyPoint, BodyPoint);
+
+impl NodeCost for Pinch {
+    fn name(&self) -> String {
+        "pinch".into()
+    }
+    fn eval<D: Real>(&self, v: &NodeValues<'_, D>) -> D {
+        let d = v.point(&self.0) - v.point(&self.1);
+        d.dot(&d)
+    }
+}
+
+/// A custom term keeps every entry it emits (its coupling is `All`): a cost between the
+/// thumb's and the index finger's tips couples two digits, and the checker finds no
+/// non-zero outside the pattern and one entry per coupled pair at least.
+#[test]
+fn a_custom_term_across_branches_keeps_its_couplings() {
+    let mut p = problem(&hand_text(), "min_torque_change");
+    let tip = |name: &str| {
+        let b = p.system.body_index(name).unwrap();
+        BodyPoint::new(&p.system, b, &Vector3::new(0.0, 0.015, 0.0))
+    };
+    let pinch = Pinch(tip("thumb_distal"), tip("index_distal"));
+    p.criterion
+        .terms
+        .push((10.0, std::sync::Arc::new(CustomCost::sum(pinch))));
+    let guess = default_guess(&p);
+    let (_, hessian) = check(
+        Transcription::new(p.clone(), &guess).unwrap(),
+        "hand + pinch",
+        51,
+        1e-5,
+    );
+    let plain = problem(&hand_text(), "min_torque_change");
+    let guess = default_guess(&plain);
+    let (_, plain_hessian) = check(Transcription::new(plain, &guess).unwrap(), "hand", 52, 1e-5);
+    // thumb x index coordinates (3 x 3) at each free node, lower triangle: 9 new entries.
+    assert!(
+        hessian >= plain_hessian + 9 * (p.intervals - 1),
+        "{hessian} vs {plain_hessian}"
+    );
 }
