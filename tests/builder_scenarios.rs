@@ -92,6 +92,12 @@ fn assert_same(name: &str, built: (OptimalControlProblem, SolveOptions)) {
     }
 }
 
+/// The options with Ipopt's tol = 1e-12 (the files' `[solver] tol = 1e-12`).
+fn tight(mut options: SolveOptions) -> SolveOptions {
+    options.settings.tol = 1e-12;
+    options
+}
+
 fn starts(k: usize) -> SolveOptions {
     SolveOptions {
         starts: k,
@@ -178,7 +184,7 @@ fn index_finger_universal_in_code_equals_the_file() {
         .torque_bounds(&[(-1.0, 1.0); 4])
         .final_point(d, end, [0.015, 0.049, 0.04])
         .criterion("min_torque_change")
-        .solve_options(starts(2))
+        .solve_options(tight(starts(2)))
         .build_with_options()
         .unwrap();
     assert_same("index_finger_universal", built);
@@ -329,6 +335,7 @@ fn five_finger_hand_in_code_equals_the_file() {
         .torque_bounds(&[(-1.0, 1.0); 15])
         .final_points(&targets)
         .criterion("min_torque_change")
+        .solve_options(tight(SolveOptions::default()))
         .build_with_options()
         .unwrap();
     assert_same("five_finger_hand", built);
