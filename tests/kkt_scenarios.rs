@@ -26,11 +26,13 @@ fn run(problem: &OptimalControlProblem, options: &SolveOptions) -> (String, f64,
 
 /// (file, criterion) pairs where dmocc's solver is known to take more iterations than
 /// MUMPS to the same optimum: the index finger's min_jerk (112 against 103 since the
-/// lifted variables' unit-free scaling) and the reach-up double pendulum's min_effort
+/// lifted variables' unit-free scaling; the muscle scenario's skeleton is the same
+/// problem) and the reach-up double pendulum's min_effort
 /// (128 against 108; the two agree to 7 digits for 29 iterations, then part in the
 /// inertia-corrected non-convex phase).
 const KNOWN_SLOWER: &[(&str, &str, f64)] = &[
     ("scenarios/index_finger.toml", "min_jerk", 1.1),
+    ("scenarios/index_finger_muscles.toml", "min_jerk", 1.1),
     ("scenarios/double_pendulum_reach_up.toml", "min_effort", 1.2),
 ];
 
