@@ -266,3 +266,30 @@ fn a_linear_solver_that_cannot_be_loaded_is_refused_before_ipopt() {
         assert!(err(&o).contains(library), "{}", err(&o));
     }
 }
+
+/// `plot` of muscle-driven solution files draws their muscle figures as `compare` does
+/// (one series per muscle), beside the general ones.
+#[test]
+fn plot_draws_the_muscle_figures_of_muscle_solutions() {
+    let dir = fresh("plot_muscles");
+    let sol = format!(
+        "{}/docs/index_finger_muscles/min_excitation/solution.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = dir.join("out");
+    let o = run_in(&dir, &["plot", &sol, "--out", out.to_str().unwrap()]);
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+    for stem in [
+        "muscle_activations",
+        "muscle_excitations",
+        "muscle_forces",
+        "muscle_fibre_lengths",
+        "muscle_fibre_velocities",
+    ] {
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        for muscle in ["FDP", "FDS", "EDC", "EIP", "LUM", "UI"] {
+            assert!(svg.contains(muscle), "{stem} lacks {muscle}");
+        }
+        assert!(out.join(format!("{stem}.png")).exists(), "{stem}.png");
+    }
+}

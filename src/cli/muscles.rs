@@ -325,32 +325,52 @@ pub fn compare(
     (files, worst)
 }
 
-/// Writes the muscle figures (SVG) into `dir` and appends them to `dir/report.html`.
-pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
-    let figures = match dmocc::report::figures::muscles::muscle_figures(files) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return exit::OTHER;
-        }
-    };
-    let mut section = String::from("<h2>Muscles</h2>\n");
+/// Writes the muscle figures of `files` (none when no solution has muscles) as
+/// `dir/<stem>.svg` and `.png`; returns the figures (stem, SVG) and the paths written.
+pub fn write_figure_files(
+    dir: &Path,
+    files: &[SolutionFile],
+) -> Result<(Vec<(String, String)>, Vec<std::path::PathBuf>), (u8, String)> {
+    let figures = dmocc::report::figures::muscles::muscle_figures(files)
+        .map_err(|e| (exit::OTHER, e.to_string()))?;
+    let mut paths = Vec::new();
     for (stem, svg) in &figures {
         let path = dir.join(format!("{stem}.svg"));
-        if let Err(e) = std::fs::write(&path, svg) {
-            eprintln!("error: {}: cannot write: {e}", path.display());
-            return exit::OTHER;
-        }
+        std::fs::write(&path, svg).map_err(|e| {
+            (
+                exit::OTHER,
+                format!("{}: cannot write: {e}", path.display()),
+            )
+        })?;
+        paths.push(path);
         match dmocc::report::png::svg_to_png(svg) {
             Ok(png) => {
                 let path = dir.join(format!("{stem}.png"));
-                if let Err(e) = std::fs::write(&path, png) {
-                    eprintln!("error: {}: cannot write: {e}", path.display());
-                    return exit::OTHER;
-                }
+                std::fs::write(&path, png).map_err(|e| {
+                    (
+                        exit::OTHER,
+                        format!("{}: cannot write: {e}", path.display()),
+                    )
+                })?;
+                paths.push(path);
             }
             Err(e) => eprintln!("warning: {stem}: no PNG: {e}"),
         }
+    }
+    Ok((figures, paths))
+}
+
+/// Writes the muscle figures (SVG) into `dir` and appends them to `dir/report.html`.
+pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
+    let figures = match write_figure_files(dir, files) {
+        Ok((f, _)) => f,
+        Err((code, e)) => {
+            eprintln!("error: {e}");
+            return code;
+        }
+    };
+    let mut section = String::from("<h2>Muscles</h2>\n");
+    for (_, svg) in &figures {
         section.push_str(&format!("<figure>{svg}</figure>\n"));
     }
     let report = dir.join("report.html");

@@ -47,7 +47,15 @@ pub fn run(a: PlotArgs) -> u8 {
         }
     }
     match dmocc::report::write_all_figures(&a.out, &drawn) {
-        Ok(written) => {
+        Ok(mut written) => {
+            // The muscle-driven solutions' activations, forces, fibre lengths ... too.
+            match super::muscles::write_figure_files(&a.out, &drawn) {
+                Ok((_, paths)) => written.paths.extend(paths),
+                Err((code, e)) => {
+                    eprintln!("error: {e}");
+                    return code;
+                }
+            }
             if dmocc::report::tables::wants_spiral(&files) {
                 say!("{}", dmocc::report::table2(&files));
             }
