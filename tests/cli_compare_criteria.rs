@@ -114,6 +114,18 @@ fn a_muscle_solve_takes_its_criteria_and_refuses_what_it_cannot_honour() {
         assert_eq!(f.criterion, criterion);
         assert_eq!(f.status, "Solve_Succeeded");
         assert_eq!(f.muscles.is_some(), muscles, "{criterion}");
+        // Both print the quality verdict that solution.json holds.
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        let resolved = f.quality.as_ref().expect("a quality section").resolved;
+        let verdict = if resolved {
+            ": resolved"
+        } else {
+            "UNDER-RESOLVED"
+        };
+        assert!(
+            stdout.contains("quality: balance") && stdout.contains(verdict),
+            "{criterion}: {stdout}"
+        );
     }
     for flag in [
         &["--warm-start", "x.json"][..],

@@ -138,6 +138,13 @@ fn summary(label: &str, sol: &MuscleSolution) {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    say!(
+        "  {}",
+        dmocc::report::quality_summary::quality_line(&sol.solution.quality)
+    );
+    for w in &sol.solution.quality.warnings {
+        eprintln!("warning: {label}: {w}");
+    }
 }
 
 /// (min l~, max l~, min v~, max v~) along the solution.
