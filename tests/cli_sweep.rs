@@ -116,6 +116,19 @@ fn two_by_two_grid_with_two_jobs_then_a_rerun_skips_everything() {
         let iterations: usize = r[col("iterations")].parse().unwrap();
         assert!(iterations > 0);
         assert!(r[col("solve_seconds")].parse::<f64>().unwrap() >= 0.0);
+        // The quality verdict of the point's solution.json.
+        let f = dmocc::report::SolutionFile::read(
+            &out.join("points")
+                .join(&r[col("label")])
+                .join("solution.json"),
+        )
+        .unwrap();
+        let resolved = f.quality.as_ref().unwrap().resolved;
+        assert_eq!(r[col("resolved")] == "yes", resolved, "{r:?}");
+        assert!(
+            resolved || r[col("resolved")].starts_with("no: balance"),
+            "{r:?}"
+        );
     }
     // The first two points (one per worker) start from the default guess, the others from
     // the nearest solved point.

@@ -83,6 +83,9 @@ struct Row {
     criteria: BTreeMap<String, f64>,
     /// The point folder of the warm start (empty: the default guess).
     warm: String,
+    /// The quality verdict: `yes`, or `no: balance 6.98 %; 96 deg/step` (empty when
+    /// nothing was solved).
+    resolved: String,
 }
 
 impl Row {
@@ -110,6 +113,8 @@ impl Row {
             seconds: Some(f.solve_seconds),
             criteria: f.criteria.clone(),
             warm: String::new(),
+            resolved: dmocc::report::quality_summary::resolution_cell(f.quality.as_ref())
+                .replace(", ", "; "),
         }
     }
 
@@ -418,7 +423,7 @@ fn write_summary(path: &Path, grid: &Grid, rows: &[Row]) -> Result<(), String> {
     for a in &grid.axes {
         let _ = write!(out, ",{}", csv_field(a));
     }
-    out.push_str(",status,exit_code,objective,iterations,solve_seconds,warm_start");
+    out.push_str(",status,exit_code,objective,iterations,solve_seconds,warm_start,resolved");
     for c in CRITERION_NAMES {
         let _ = write!(out, ",{c}");
     }
@@ -430,13 +435,14 @@ fn write_summary(path: &Path, grid: &Grid, rows: &[Row]) -> Result<(), String> {
         }
         let _ = write!(
             out,
-            ",{},{},{},{},{},{}",
+            ",{},{},{},{},{},{},{}",
             r.status,
             opt(&r.code),
             opt(&r.objective),
             opt(&r.iterations),
             opt(&r.seconds),
-            r.warm
+            r.warm,
+            csv_field(&r.resolved)
         );
         for c in CRITERION_NAMES {
             let _ = write!(out, ",{}", opt(&r.criteria.get(c)));
@@ -896,13 +902,14 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             }
             bar.clear();
             say!(
-                "  point {:>width$} {:<40} {:<28} exit {code}  objective {}  iterations {}  {:.2} s",
+                "  point {:>width$} {:<40} {:<28} exit {code}  objective {}  iterations {}  {:.2} s  resolved {}",
                 p.index,
                 p.dir.file_name().unwrap_or_default().to_string_lossy(),
                 row.status,
                 row.objective.map_or("-".into(), |o| format!("{o:.8e}")),
                 opt(&row.iterations),
-                row.seconds.unwrap_or(0.0)
+                row.seconds.unwrap_or(0.0),
+                if row.resolved.is_empty() { "-" } else { row.resolved.as_str() }
             );
             if code != exit::SUCCESS && row.status == "no_solution" {
                 eprintln!(
