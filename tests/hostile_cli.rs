@@ -293,3 +293,26 @@ fn plot_draws_the_muscle_figures_of_muscle_solutions() {
         assert!(out.join(format!("{stem}.png")).exists(), "{stem}.png");
     }
 }
+
+/// `linear_solver` given in both `[solver]` and `[solver.options]` is a conflict (as
+/// tol, max_iter and print_level are), named with the fix.
+#[test]
+fn a_linear_solver_given_twice_is_a_conflict() {
+    let dir = fresh("linear_solver_twice");
+    let text = finger(&[
+        ("[solver]\n", "[solver]\nlinear_solver = \"mumps\"\n"),
+        (
+            "[report]\n",
+            "[solver.options]\nlinear_solver = \"dmocc\"\n\n[report]\n",
+        ),
+    ]);
+    let file = dir.join("twice.toml");
+    std::fs::write(&file, text).unwrap();
+    let o = run_in(&dir, &["check", file.to_str().unwrap()]);
+    assert_eq!(code(&o), Some(1), "{}", err(&o));
+    assert!(
+        err(&o).contains("solver.options.linear_solver") && err(&o).contains("conflicts"),
+        "{}",
+        err(&o)
+    );
+}

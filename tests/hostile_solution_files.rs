@@ -94,6 +94,15 @@ fn a_missing_field_is_named_and_not_blamed_on_its_neighbour() {
         assert!(e.contains(&format!("missing field `{field}`")), "{e}");
         assert!(!e.contains("field `report`"), "{e}");
     }
+    // One missing inside a nested object is named with its parent.
+    for (parent, field) in [("kkt", "stationarity"), ("starts", "tried")] {
+        let mut w = v.clone();
+        w[parent].as_object_mut().unwrap().remove(field);
+        let e = SolutionFile::parse(&w.to_string(), "crafted.json").unwrap_err();
+        let e = e.to_string();
+        assert!(e.contains(&format!("field `{parent}`")), "{e}");
+        assert!(e.contains(&format!("missing field `{field}`")), "{e}");
+    }
 }
 
 #[test]

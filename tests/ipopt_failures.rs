@@ -390,6 +390,7 @@ fn settings_validate_catches_obvious_errors() {
             ..Settings::default()
         },
         Settings::default().with_option("", 1),
+        Settings::default().with_option("linear_solver", "ma57"),
     ];
     for s in bad {
         let err = s.validate().unwrap_err();

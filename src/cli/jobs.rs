@@ -290,8 +290,7 @@ fn advance(group: &Group, st: &mut State) -> bool {
 fn collect_finished(running: &mut Vec<Worker>, groups: &[Group], states: &mut [State]) {
     let mut k = 0;
     while k < running.len() {
-        // Done when it has exited, or has closed its stdout (it is exiting: wait below).
-        if let (Ok(None), false) = (running[k].child.try_wait(), running[k].out.is_finished()) {
+        if !exited(&mut running[k]) {
             k += 1;
             continue;
         }
@@ -316,6 +315,25 @@ fn collect_finished(running: &mut Vec<Worker>, groups: &[Group], states: &mut [S
         });
         states[w.group].waiting.insert(w.start, outcome);
     }
+}
+
+/// Whether worker `w` has exited. One that has closed its stdout (its result is in) is
+/// given up to 0.2 s to exit, so that the next start is launched at once; one that
+/// stalls on its way out is reaped at a later round.
+fn exited(w: &mut Worker) -> bool {
+    if !matches!(w.child.try_wait(), Ok(None)) {
+        return true;
+    }
+    if !w.out.is_finished() {
+        return false;
+    }
+    for _ in 0..200 {
+        std::thread::sleep(Duration::from_millis(1));
+        if !matches!(w.child.try_wait(), Ok(None)) {
+            return true;
+        }
+    }
+    false
 }
 
 /// The result line of a worker's stdout.

@@ -39,6 +39,11 @@ pub fn load(path: &Path, criterion: Option<&str>, o: &Overrides) -> Result<Scena
     if let Some(ls) = &o.linear_solver {
         dmocc::ipopt::linear_solver_availability(ls)
             .map_err(|why| format!("--linear-solver {ls}: {why}"))?;
+        // The flag overrides the scenario's choice, wherever the file makes it.
+        s.options
+            .settings
+            .options
+            .retain(|(name, _)| name != "linear_solver");
         s.options.settings.linear_solver = Some(ls.clone());
     }
     if let Some(name) = criterion {

@@ -40,41 +40,120 @@ extern "C" {
     fn dlopen(filename: *const c_char, flags: c_int) -> *mut c_void;
     fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
     fn dlclose(handle: *mut c_void) -> c_int;
+    fn dlerror() -> *const c_char;
 }
 
 /// `RTLD_LAZY` of glibc's `<dlfcn.h>`.
 const RTLD_LAZY: c_int = 1;
 
-/// The shared library and the entry point Ipopt's loader needs for a
-/// run-time linear solver, or `None` for one built in (`mumps`, `dmocc`).
-fn run_time_library(name: &str) -> Option<(&'static str, &'static str)> {
+/// The shared library and the routines Ipopt 3.11's loader takes from it for a run-time
+/// linear solver (for the HSL solvers also MC19, Ipopt's default `linear_system_scaling`
+/// when HSL is loaded), or `None` for one built in (`mumps`, `dmocc`).
+fn run_time_library(name: &str) -> Option<(&'static str, &'static [&'static str])> {
+    const MC19: &str = "mc19ad_";
     match name {
-        "ma27" => Some(("libhsl.so", "ma27ad_")),
-        "ma57" => Some(("libhsl.so", "ma57ad_")),
-        "ma77" => Some(("libhsl.so", "ma77_analyse_d")),
-        "ma86" => Some(("libhsl.so", "ma86_factor_d")),
-        "ma97" => Some(("libhsl.so", "ma97_factor_d")),
-        "pardiso" => Some(("libpardiso.so", "pardiso")),
+        "ma27" => Some((
+            "libhsl.so",
+            &["ma27id_", "ma27ad_", "ma27bd_", "ma27cd_", MC19],
+        )),
+        "ma57" => Some((
+            "libhsl.so",
+            &["ma57id_", "ma57ad_", "ma57bd_", "ma57cd_", "ma57ed_", MC19],
+        )),
+        "ma77" => Some((
+            "libhsl.so",
+            &[
+                "ma77_default_control_d",
+                "ma77_open_d",
+                "ma77_input_vars_d",
+                "ma77_input_reals_d",
+                "ma77_analyse_d",
+                "ma77_factor_d",
+                "ma77_factor_solve_d",
+                "ma77_solve_d",
+                "ma77_finalise_d",
+                MC19,
+            ],
+        )),
+        "ma86" => Some((
+            "libhsl.so",
+            &[
+                "ma86_default_control_d",
+                "ma86_analyse_d",
+                "ma86_factor_d",
+                "ma86_factor_solve_d",
+                "ma86_solve_d",
+                "ma86_finalise_d",
+                "mc68_default_control_i",
+                "mc68_order_i",
+                MC19,
+            ],
+        )),
+        "ma97" => Some((
+            "libhsl.so",
+            &[
+                "ma97_default_control_d",
+                "ma97_analyse_d",
+                "ma97_factor_d",
+                "ma97_factor_solve_d",
+                "ma97_solve_d",
+                "ma97_finalise_d",
+                MC19,
+            ],
+        )),
+        "pardiso" => Some(("libpardiso.so", &["pardisoinit", "pardiso"])),
         _ => None,
     }
 }
 
-/// Whether `symbol` can be found in the shared library `file` as the
-/// dynamic loader finds it (LD_LIBRARY_PATH, the cache, the system paths).
-fn loadable(file: &str, symbol: &str) -> bool {
-    let (Ok(file), Ok(symbol)) = (CString::new(file), CString::new(symbol)) else {
-        return false;
-    };
-    // SAFETY: dlopen/dlsym/dlclose with valid NUL-terminated strings; the
-    // handle is closed before return and no symbol is called.
+/// The spellings of a routine's symbol the loader may meet (as given, without the
+/// trailing underscore, in capitals with and without it).
+fn spellings(symbol: &str) -> Vec<String> {
+    let bare = symbol.trim_end_matches('_');
+    vec![
+        symbol.to_string(),
+        bare.to_string(),
+        symbol.to_uppercase(),
+        bare.to_uppercase(),
+    ]
+}
+
+/// Opens the shared library `file` as the dynamic loader finds it (LD_LIBRARY_PATH, the
+/// cache, the system paths): `Err` with the loader's reason, or the routines of `symbols`
+/// it lacks.
+fn loadable(file: &str, symbols: &[&str]) -> Result<(), String> {
+    let path = CString::new(file).map_err(|e| e.to_string())?;
+    // SAFETY: dlopen/dlsym/dlerror/dlclose with valid NUL-terminated strings; the
+    // handle is closed before return, no symbol is called, and dlerror's message is
+    // copied before any other dl* call.
     unsafe {
-        let handle = dlopen(file.as_ptr(), RTLD_LAZY);
+        let handle = dlopen(path.as_ptr(), RTLD_LAZY);
         if handle.is_null() {
-            return false;
+            let why = dlerror();
+            let why = if why.is_null() {
+                "not found".to_string()
+            } else {
+                std::ffi::CStr::from_ptr(why).to_string_lossy().into_owned()
+            };
+            return Err(why);
         }
-        let found = !dlsym(handle, symbol.as_ptr()).is_null();
+        let missing: Vec<&str> = symbols
+            .iter()
+            .filter(|s| {
+                !spellings(s).iter().any(|name| {
+                    CString::new(name.as_str())
+                        .map(|c| !dlsym(handle, c.as_ptr()).is_null())
+                        .unwrap_or(false)
+                })
+            })
+            .copied()
+            .collect();
         dlclose(handle);
-        found
+        if missing.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("it lacks {}", missing.join(", ")))
+        }
     }
 }
 
@@ -90,12 +169,14 @@ pub fn availability(name: &str) -> Result<(), String> {
         ));
     }
     match run_time_library(name) {
-        Some((file, symbol)) if !loadable(file, symbol) => Err(format!(
-            "`{name}` needs {file} with `{symbol}`, which the dynamic loader does not find \
-             (Debian's Ipopt has only MUMPS built in); install it and put its folder on \
-             LD_LIBRARY_PATH, or use `mumps` or `dmocc`"
-        )),
-        _ => Ok(()),
+        Some((file, symbols)) => loadable(file, symbols).map_err(|why| {
+            format!(
+                "`{name}` needs {file} with its routines, which the dynamic loader cannot \
+                 give ({why}; Debian's Ipopt has only MUMPS built in); install it and put \
+                 its folder on LD_LIBRARY_PATH, or use `mumps` or `dmocc`"
+            )
+        }),
+        None => Ok(()),
     }
 }
 

@@ -235,6 +235,9 @@ impl Settings {
                 OptionValue::Num(x) if x.is_nan() => {
                     return Err(invalid("options", format!("value of {name} is NaN")))
                 }
+                OptionValue::Str(s) if name == "linear_solver" => {
+                    super::linear_solver::availability(s).map_err(|why| invalid("options", why))?;
+                }
                 _ => {}
             }
         }

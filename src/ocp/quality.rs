@@ -447,8 +447,8 @@ fn warnings(problem: &OptimalControlProblem, q: &Quality, t: &Thresholds) -> Vec
         // forward, which a tighter tol removes.
         let largest_step = q.max_joint_step.iter().cloned().fold(0.0f64, f64::max);
         let hint = if q.replay_deviation < 1e-3 * largest_step {
-            ": far below one step, so the DEL rows' residual, not another root: tighten \
-             `solver.tol` (e.g. 1e-12)"
+            ": far below one step, so the DEL rows' residual carried forward, not another \
+             root; a tighter `solver.tol` than the one used reduces it"
         } else {
             ""
         };

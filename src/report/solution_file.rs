@@ -375,11 +375,14 @@ impl SolutionFile {
             SolutionFileError::Format {
                 path: path.to_string(),
                 message: match field {
-                    // A missing field is reported at the end of the object, after the
-                    // last key: that key is not the culprit.
+                    // A field missing from the file's own object is reported at its
+                    // closing brace, after the last key: that key is not the culprit.
+                    // (One missing inside a nested object is reported at that object's
+                    // brace, and the nested object's key is the right name.)
                     Some(f)
                         if !e.to_string().contains(&format!("`{f}`"))
-                            && !e.to_string().starts_with("missing field") =>
+                            && !(e.to_string().starts_with("missing field")
+                                && at_the_end(text, e.line(), e.column())) =>
                     {
                         format!("field `{f}`: {e}")
                     }
@@ -506,6 +509,15 @@ impl SolutionFile {
         }
         Ok(())
     }
+}
+
+/// Whether the 1-based (line, column) position is the text's last non-blank character
+/// (the closing brace of the top-level object).
+fn at_the_end(text: &str, line: usize, column: usize) -> bool {
+    let trimmed = text.trim_end();
+    let last_line = trimmed.lines().count();
+    let last_column = trimmed.lines().last().map_or(0, |l| l.chars().count());
+    line == last_line.max(1) && column == last_column
 }
 
 /// The first row index and value of `rows` that is not finite.

@@ -1279,7 +1279,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
     }
     if let Some(ls) = &s.linear_solver {
         if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
-            let (what, fix) = why.split_once("; ").unwrap_or((why.as_str(), ""));
+            let (what, fix) = why.rsplit_once("; ").unwrap_or((why.as_str(), ""));
             return Err(ctx.err("solver.linear_solver", what.to_string(), fix.to_string()));
         }
         options.settings.linear_solver = Some(ls.clone());
@@ -1291,6 +1291,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
             "tol" => s.tol.is_some(),
             "max_iter" => s.max_iter.is_some(),
             "print_level" => s.print_level.is_some(),
+            "linear_solver" => s.linear_solver.is_some(),
             _ => false,
         };
         if matches!(name.as_str(), "output_file" | "option_file_name") {
@@ -1303,7 +1304,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         }
         if let (true, toml::Value::String(ls)) = (name == "linear_solver", value) {
             if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
-                let (what, fix) = why.split_once("; ").unwrap_or((why.as_str(), ""));
+                let (what, fix) = why.rsplit_once("; ").unwrap_or((why.as_str(), ""));
                 return Err(ctx.err(field, what.to_string(), fix.to_string()));
             }
         }
