@@ -35,6 +35,21 @@ fn wristed_hand_text() -> String {
     format!("{}{palm}{}", &text[..first_joint], &text[first_joint..])
 }
 
+/// The hand with a palm on a spherical wrist (three rotation coordinates shared by
+/// every digit) and a fixed joint carrying an extra body on the palm.
+fn spherical_hand_text() -> String {
+    let text = hand_text().replace("parent = \"base\"", "parent = \"palm\"");
+    let first_joint = text.find("[[joints]]").unwrap();
+    let palm =
+        "[[bodies]]\nname = \"palm\"\nshape = { type = \"box\", size = [0.1, 0.02, 0.08] }\n\
+                density = 1100.0\n\n[[bodies]]\nname = \"ring\"\n\
+                shape = { type = \"cylinder\", length = 0.01, radius = 0.02 }\ndensity = 7800.0\n\n\
+                [[joints]]\nname = \"wrist\"\ntype = \"spherical\"\nparent = \"base\"\n\
+                child = \"palm\"\n\n[[joints]]\nname = \"ring_on_palm\"\ntype = \"fixed\"\n\
+                parent = \"palm\"\nchild = \"ring\"\nparent_point = [0.03, 0.0, 0.0]\n\n";
+    format!("{}{palm}{}", &text[..first_joint], &text[first_joint..])
+}
+
 fn problem(text: &str, criterion: &str) -> OptimalControlProblem {
     let text = text.replace(
         "name = \"min_torque_change\"",
@@ -171,6 +186,32 @@ impl NodeCost for Pinch {
 /// A custom term keeps every entry it emits (its coupling is `All`): a cost between the
 /// thumb's and the index finger's tips couples two digits, and the checker finds no
 /// non-zero outside the pattern and one entry per coupled pair at least.
+/// A spherical wrist (rotation-vector coordinates) and a fixed joint: still exact and
+/// nothing outside the pattern.
+#[test]
+fn a_spherical_wrist_and_a_fixed_joint_keep_exact_derivatives_on_the_pattern() {
+    let text = spherical_hand_text();
+    for (k, criterion) in ["min_effort", "min_torque_change"].iter().enumerate() {
+        let p = problem(&text, criterion);
+        assert_eq!(p.system.dofs(), 18);
+        let guess = default_guess(&p);
+        check(
+            Transcription::new(p, &guess).unwrap(),
+            &format!("spherical wrist, {criterion}"),
+            61 + k as u64,
+            1e-5,
+        );
+    }
+    let p = problem(&text, "min_jerk");
+    let guess = default_guess(&p);
+    check(
+        LiftedJerk::new(p, &guess).unwrap(),
+        "spherical wrist, lifted min_jerk",
+        71,
+        1e-5,
+    );
+}
+
 #[test]
 fn a_custom_term_across_branches_keeps_its_couplings() {
     let mut p = problem(&hand_text(), "min_torque_change");

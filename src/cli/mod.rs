@@ -128,8 +128,10 @@ pub struct Overrides {
     /// Do not show progress.
     #[arg(long, short)]
     quiet: bool,
-    /// Ipopt's linear solver: mumps (default) or dmocc (dmocc's own KKT
-    /// solver); overrides solver.linear_solver.
+    /// Ipopt's linear solver: mumps (default), dmocc (dmocc's own KKT solver),
+    /// or ma27, ma57, ma77, ma86, ma97, pardiso when their library (libhsl.so,
+    /// libpardiso.so) is on the loader's path (checked before solving); overrides
+    /// the scenario's linear_solver.
     #[arg(long, value_name = "SOLVER",
           value_parser = clap::builder::PossibleValuesParser::new(dmocc::ipopt::LINEAR_SOLVERS))]
     linear_solver: Option<String>,
