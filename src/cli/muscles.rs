@@ -332,12 +332,15 @@ pub fn compare(
     (files, worst)
 }
 
+/// The muscle figures written: (stem, SVG) of each, and the paths of the files.
+pub type WrittenFigures = (Vec<(String, String)>, Vec<std::path::PathBuf>);
+
 /// Writes the muscle figures of `files` (none when no solution has muscles) as
-/// `dir/<stem>.svg` and `.png`; returns the figures (stem, SVG) and the paths written.
+/// `dir/<stem>.svg` and `.png`; an error is (exit code, message).
 pub fn write_figure_files(
     dir: &Path,
     files: &[SolutionFile],
-) -> Result<(Vec<(String, String)>, Vec<std::path::PathBuf>), (u8, String)> {
+) -> Result<WrittenFigures, (u8, String)> {
     let figures = dmocc::report::figures::muscles::muscle_figures(files)
         .map_err(|e| (exit::OTHER, e.to_string()))?;
     let mut paths = Vec::new();

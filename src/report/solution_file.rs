@@ -379,11 +379,7 @@ impl SolutionFile {
                     // closing brace, after the last key: that key is not the culprit.
                     // (One missing inside a nested object is reported at that object's
                     // brace, and the nested object's key is the right name.)
-                    Some(f)
-                        if !e.to_string().contains(&format!("`{f}`"))
-                            && !(e.to_string().starts_with("missing field")
-                                && at_the_end(text, e.line(), e.column())) =>
-                    {
+                    Some(f) if !names(&e.to_string(), &f, text, e.line(), e.column()) => {
                         format!("field `{f}`: {e}")
                     }
                     _ => e.to_string(),
@@ -509,6 +505,14 @@ impl SolutionFile {
         }
         Ok(())
     }
+}
+
+/// Whether serde's message already names the right field: it names `field`, or it is a
+/// field missing from the file's own object (reported at its closing brace, after the
+/// last key `field`, which is not the culprit).
+fn names(message: &str, field: &str, text: &str, line: usize, column: usize) -> bool {
+    message.contains(&format!("`{field}`"))
+        || (message.starts_with("missing field") && at_the_end(text, line, column))
 }
 
 /// Whether the 1-based (line, column) position is the text's last non-blank character
