@@ -4,7 +4,9 @@
 //! and Ipopt's derivative checker), the same optimum as the reduced transcription, and the
 //! refusals.
 use dmocc::actuation::{Monomial, MusclePath, MuscleTendonUnit};
-use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled, Settings, Status};
+mod derivative_common;
+use derivative_common::assert_exact;
+use dmocc::ipopt::{Problem, Scaled, Settings, Status};
 use dmocc::ocp::criteria::criterion_by_name;
 use dmocc::ocp::muscle_driven::finger::index_finger_muscle_problem;
 use dmocc::ocp::muscle_driven::{
@@ -90,22 +92,7 @@ fn redundant_derivatives_are_exact_at_random_points() {
     nlp.variable_bounds(&mut lo, &mut hi);
     let x = perturbed(nlp.start(), 11, &lo, &hi);
     let mut scaled = Scaled::new(nlp);
-    let m = scaled.num_constraints();
-    let lambda: Vec<f64> = (0..m)
-        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
-        .collect();
-    let settings = CheckSettings {
-        step: 1e-6,
-        tolerance: 1e-5,
-        ..CheckSettings::default()
-    };
-    let report = check_derivatives(&mut scaled, &x, &lambda, 0.8, &settings).unwrap();
-    println!("{report}");
-    assert!(report.is_ok(), "{report}");
-    assert!(
-        report.missing.is_empty(),
-        "entries missing from the sparsity"
-    );
+    assert_exact(&mut scaled, &x, 1e-5, "muscle-driven NLP");
 }
 
 // Ipopt's second-order checker on this NLP (231 variables) takes about 2 min of CPU, beyond

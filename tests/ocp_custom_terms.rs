@@ -3,6 +3,8 @@
 //! and the derivative checker; the Hessian pattern of a node term has only its node's
 //! block; the AD form of min_effort reproduces the built-in optimum; a via-point
 //! constraint holds at the solution; bad terms are refused with a message.
+mod derivative_common;
+use derivative_common::perturbed_start;
 use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled, Status};
 use dmocc::mechanics::builder::{SystemBuilder, BASE};
 use dmocc::mechanics::{BodyPoint, Matter, MultibodySystem, ReducedDynamics, Shape};
@@ -176,17 +178,7 @@ fn full_problem(n: usize, free: bool) -> OptimalControlProblem {
 }
 
 fn random_point(t: &Transcription, seed: u64) -> Vec<f64> {
-    let mut x = vec![0.0; t.num_variables()];
-    t.initial_point(&mut x);
-    let mut s = seed | 1;
-    for v in x.iter_mut() {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        *v += 0.4 * r * (0.1 + v.abs());
-    }
-    x
+    perturbed_start(t, 0.4, 0.1, seed)
 }
 
 /// max |a - b| / max |b|.

@@ -4,46 +4,19 @@
 //! The check runs on the scaled NLP (objective and rows multiplied by the factors Ipopt
 //! is given), where every entry is of order one and the checker's relative error
 //! |a - fd| / max(1, |fd|) is meaningful.
-use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled};
+use dmocc::ipopt::Scaled;
+mod derivative_common;
+use derivative_common::{assert_exact, perturbed_start};
 use dmocc::mechanics::JointSprings;
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
 use dmocc::ocp::{OptimalControlProblem, Transcription, CRITERION_NAMES};
 
-fn random_point(t: &Transcription, seed: u64) -> Vec<f64> {
-    let mut x = vec![0.0; t.num_variables()];
-    t.initial_point(&mut x);
-    let mut s = seed | 1;
-    for v in x.iter_mut() {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        *v += 0.3 * r * (0.05 + v.abs());
-    }
-    x
-}
-
 fn check(p: OptimalControlProblem, label: &str, seed: u64) {
     let guess = default_guess(&p);
     let mut nlp = Scaled::new(Transcription::new(p, &guess).unwrap());
-    let x = random_point(&nlp.inner, seed);
-    let m = nlp.num_constraints();
-    let lambda: Vec<f64> = (0..m)
-        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
-        .collect();
-    let settings = CheckSettings {
-        step: 1e-6,
-        tolerance: 1e-5,
-        ..CheckSettings::default()
-    };
-    let report = check_derivatives(&mut nlp, &x, &lambda, 0.8, &settings).unwrap();
-    println!("{label}: {report}");
-    assert!(report.is_ok(), "{label}: {report}");
-    assert!(
-        report.missing.is_empty(),
-        "{label}: entries missing from the sparsity"
-    );
+    let x = perturbed_start(&nlp.inner, 0.3, 0.05, seed);
+    assert_exact(&mut nlp, &x, 1e-5, label);
 }
 
 #[test]

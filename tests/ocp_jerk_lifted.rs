@@ -1,7 +1,9 @@
 //! min_jerk with its third differences lifted into variables (`dmocc::ocp::lifted_jerk`):
 //! exact derivatives, the same optimum as the direct formulation, and convergence to
 //! tolerances where the direct formulation's rounding floor stops Ipopt.
-use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled, Solver, Status};
+mod derivative_common;
+use derivative_common::{assert_exact, perturbed_start};
+use dmocc::ipopt::{Scaled, Solver, Status};
 use dmocc::ocp::criteria::{Context, CostTerm, MinJerk};
 use dmocc::ocp::index_finger::{finger_tip_point, index_finger_problem, FINGER_TARGET};
 use dmocc::ocp::initial_guess::default_guess;
@@ -12,29 +14,8 @@ use dmocc::ocp::{OptimalControlProblem, Transcription};
 fn check(p: OptimalControlProblem, label: &str, seed: u64) {
     let guess = default_guess(&p);
     let mut nlp = Scaled::new(LiftedJerk::new(p, &guess).unwrap());
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut s = seed | 1;
-    for v in x.iter_mut() {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        *v += 0.3 * r * (0.05 + v.abs());
-    }
-    let m = nlp.num_constraints();
-    let lambda: Vec<f64> = (0..m)
-        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
-        .collect();
-    let settings = CheckSettings {
-        step: 1e-6,
-        tolerance: 1e-5,
-        ..CheckSettings::default()
-    };
-    let report = check_derivatives(&mut nlp, &x, &lambda, 0.8, &settings).unwrap();
-    println!("{label}: {report}");
-    assert!(report.is_ok(), "{label}: {report}");
-    assert!(report.missing.is_empty(), "{label}: entries missing");
+    let x = perturbed_start(&nlp, 0.3, 0.05, seed);
+    assert_exact(&mut nlp, &x, 1e-5, label);
 }
 
 #[test]

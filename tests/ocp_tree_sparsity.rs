@@ -3,7 +3,9 @@
 //! path only (`MultibodySystem::coupled_coordinates`): the derivative checker finds every
 //! derivative exact and no non-zero outside that pattern, for every criterion and for
 //! the lifted min_jerk, and the pattern is several times smaller than the dense one.
-use dmocc::ipopt::{check_derivatives, CheckSettings, Problem, Scaled};
+mod derivative_common;
+use derivative_common::{assert_exact, perturbed_start};
+use dmocc::ipopt::{Problem, Scaled};
 use dmocc::mechanics::BodyPoint;
 use dmocc::nalgebra::Vector3;
 use dmocc::ocp::custom::{CustomCost, NodeCost, NodeValues, Real};
@@ -64,32 +66,8 @@ fn problem(text: &str, criterion: &str) -> OptimalControlProblem {
 /// error falling as the step grows, so rounding, not a wrong entry).
 fn check<P: Problem>(nlp: P, label: &str, seed: u64, tolerance: f64) -> (usize, usize) {
     let mut nlp = Scaled::new(nlp);
-    let mut x = vec![0.0; nlp.num_variables()];
-    nlp.initial_point(&mut x);
-    let mut s = seed | 1;
-    for v in x.iter_mut() {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        let r = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        *v += 0.3 * r * (0.05 + v.abs());
-    }
-    let m = nlp.num_constraints();
-    let lambda: Vec<f64> = (0..m)
-        .map(|i| ((i * 7919 % 13) as f64 - 6.0) / 6.0)
-        .collect();
-    let settings = CheckSettings {
-        step: 1e-6,
-        tolerance,
-        ..CheckSettings::default()
-    };
-    let report = check_derivatives(&mut nlp, &x, &lambda, 0.8, &settings).unwrap();
-    println!("{label}: {report}");
-    assert!(report.is_ok(), "{label}: {report}");
-    assert!(
-        report.missing.is_empty(),
-        "{label}: non-zeros outside the pattern"
-    );
+    let x = perturbed_start(&nlp, 0.3, 0.05, seed);
+    assert_exact(&mut nlp, &x, tolerance, label);
     (
         nlp.jacobian_structure().len(),
         nlp.hessian_structure().len(),
