@@ -76,35 +76,24 @@ def rotation(axis, t):
     return rows
 
 
+def dot(xs, ys):
+    """sum x * y over pairs (SX or floats), skipping exact zeros."""
+    acc = 0.0
+    for x, y in zip(xs, ys):
+        if isinstance(x, float) and x == 0.0 or isinstance(y, float) and y == 0.0:
+            continue
+        acc = acc + x * y
+    return acc
+
+
 def matmul(a, b):
     """3x3 times 3x3 (nested lists of SX or floats), skipping exact zeros."""
-    out = []
-    for i in range(3):
-        row = []
-        for j in range(3):
-            acc = 0.0
-            for k in range(3):
-                x, y = a[i][k], b[k][j]
-                if isinstance(x, float) and x == 0.0 or isinstance(y, float) and y == 0.0:
-                    continue
-                acc = acc + x * y
-            row.append(acc)
-        out.append(row)
-    return out
+    return [[dot(a[i], [b[k][j] for k in range(3)]) for j in range(3)] for i in range(3)]
 
 
 def matvec(a, v):
     """3x3 times a vector, skipping exact zeros."""
-    out = []
-    for i in range(3):
-        acc = 0.0
-        for k in range(3):
-            x, y = a[i][k], v[k]
-            if isinstance(x, float) and x == 0.0 or isinstance(y, float) and y == 0.0:
-                continue
-            acc = acc + x * y
-        out.append(acc)
-    return out
+    return [dot(a[i], v) for i in range(3)]
 
 
 class Model:
