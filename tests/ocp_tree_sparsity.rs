@@ -1,6 +1,6 @@
 //! On a tree of branches (the five-finger hand; the same hand on a universal wrist) the
 //! transcription hands Ipopt the Jacobian and Hessian entries of coordinates on one root
-//! path only (`MultibodySystem::coupled_coordinates`): the derivative checker finds every
+//! path only (`MultibodySystem::coordinate_coupling`): the derivative checker finds every
 //! derivative exact and no non-zero outside that pattern, for every criterion and for
 //! the lifted min_jerk, and the pattern is several times smaller than the dense one.
 mod derivative_common;
@@ -78,20 +78,24 @@ fn check<P: Problem>(nlp: P, label: &str, seed: u64, tolerance: f64) -> (usize, 
 fn the_coupling_pattern_is_the_root_paths_of_the_tree() {
     let hand = problem(&hand_text(), "min_effort");
     let d = hand.system.dofs();
-    let coupled = hand.system.coupled_coordinates();
+    let coupling = hand.system.coordinate_coupling();
     // Five separate chains of three: each coordinate couples with its own digit's three.
     assert_eq!(d, 15);
     for i in 0..d {
-        let row: Vec<usize> = (0..d).filter(|&j| coupled[i * d + j]).collect();
+        let row: Vec<usize> = (0..d)
+            .filter(|&j| coupling.on_one_root_path(i, j))
+            .collect();
         let digit = i / 3;
         assert_eq!(row, (3 * digit..3 * digit + 3).collect::<Vec<_>>(), "{i}");
+        let same: Vec<usize> = (0..d).filter(|&j| coupling.same_component(i, j)).collect();
+        assert_eq!(same, row, "{i}: the digits are five components");
     }
     // On the wrist the wrist's two coordinates couple with all 17, the fingers' with the
-    // wrist's and their own digit's.
+    // wrist's and their own digit's; everything is one component.
     let wristed = problem(&wristed_hand_text(), "min_effort");
     let d = wristed.system.dofs();
-    let coupled = wristed.system.coupled_coordinates();
-    let count = |i: usize| (0..d).filter(|&j| coupled[i * d + j]).count();
+    let coupling = wristed.system.coordinate_coupling();
+    let count = |i: usize| (0..d).filter(|&j| coupling.on_one_root_path(i, j)).count();
     let wrist = wristed
         .system
         .dof_offset(wristed.system.joints().len() - 16);
@@ -100,11 +104,7 @@ fn the_coupling_pattern_is_the_root_paths_of_the_tree() {
     assert_eq!(count(wrist + 1), 17);
     let fingers = (0..d).filter(|&i| count(i) == 5).count();
     assert_eq!(fingers, 15);
-    // Components: the hand's five digits are five; on the wrist there is one.
-    let same = hand.system.same_component();
-    assert_eq!(same.iter().filter(|&&b| b).count(), 5 * 9);
-    let same = wristed.system.same_component();
-    assert!(same.iter().all(|&b| b));
+    assert!((0..d).all(|i| (0..d).all(|j| coupling.same_component(i, j))));
 }
 
 #[test]

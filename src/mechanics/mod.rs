@@ -98,4 +98,4 @@ pub use joint::{Joint, JointKind};
 pub use nodal::NodalKinematics;
 pub use shape::{MassProperties, Matter, Shape};
 pub use simulate::{simulate, NewtonSettings, SimulationError, Trajectory};
-pub use system::{JointSprings, MultibodySystem, SystemError};
+pub use system::{CoordinateCoupling, JointSprings, MultibodySystem, SystemError};

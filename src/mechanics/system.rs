@@ -64,6 +64,46 @@ pub struct JointSprings {
     pub rest: Vec<f64>,
 }
 
+/// Which pairs of joint coordinates (i, j) the reduced equations couple, from the tree
+/// alone, in O(1) per pair and O(number of coordinates) memory.
+///
+/// Body b's configuration q_b = F_b(u) depends only on the coordinates of the joints on
+/// its path to the base, and the reduced equations of coordinate i, P_i(q)^T r(q), sum
+/// over the bodies moved by its joint. So every derivative d(row i)/du_j, every second
+/// derivative of a body's quantities d^2/du_i du_j, and so the reduced Jacobian and
+/// Hessian of the dynamics, vanish identically unless i and j lie on one root path
+/// ([`Self::on_one_root_path`]): for a tree of branches (a hand's fingers) this removes
+/// the couplings between branches. The reduced mass matrix P^T M P, and so its inverse,
+/// is block diagonal over the components below the base's joints
+/// ([`Self::same_component`]).
+#[derive(Clone, Debug)]
+pub struct CoordinateCoupling {
+    /// The joint of each coordinate.
+    joint: Vec<usize>,
+    /// Depth-first entry count of each joint.
+    enter: Vec<usize>,
+    /// Depth-first exit count of each joint.
+    leave: Vec<usize>,
+    /// The joint on the base above each joint.
+    root: Vec<usize>,
+}
+
+impl CoordinateCoupling {
+    /// Whether the joint of coordinate i is that of j, one of its ancestors or one of
+    /// its descendants.
+    pub fn on_one_root_path(&self, i: usize, j: usize) -> bool {
+        let (a, b) = (self.joint[i], self.joint[j]);
+        let below =
+            |a: usize, b: usize| self.enter[a] <= self.enter[b] && self.leave[b] <= self.leave[a];
+        below(a, b) || below(b, a)
+    }
+
+    /// Whether coordinates i and j lie below one joint on the base.
+    pub fn same_component(&self, i: usize, j: usize) -> bool {
+        self.root[self.joint[i]] == self.root[self.joint[j]]
+    }
+}
+
 /// A multibody system: bodies, joints forming a tree on the fixed base, uniform gravity,
 /// optional joint springs.
 #[derive(Clone, Debug)]
@@ -251,61 +291,48 @@ impl MultibodySystem {
         &self.subtree[j]
     }
 
-    /// Which pairs of joint coordinates lie on one path from the base: entry
-    /// `i * d + j` (d = [`Self::dofs`]) is true when the joint of coordinate i is the
-    /// joint of coordinate j, one of its ancestors or one of its descendants.
-    ///
-    /// Body b's configuration q_b = F_b(u) depends only on the coordinates of the
-    /// joints on its path to the base, and the reduced equations of coordinate i,
-    /// P_i(q)^T r(q), sum over the bodies moved by its joint. So every derivative
-    /// d(row i)/du_j, every second derivative of a body's quantities d^2/du_i du_j, and
-    /// so the reduced Jacobian and Hessian of the dynamics, vanish identically off this
-    /// pattern: for a tree of branches (a hand's fingers) it removes the couplings
-    /// between branches. O(sum of subtree sizes x joint dofs^2).
-    pub fn coupled_coordinates(&self) -> Vec<bool> {
-        let d = self.dofs();
-        let mut coupled = vec![false; d * d];
-        for (a, ja) in self.joints.iter().enumerate() {
-            let ra = self.dof_offset[a]..self.dof_offset[a] + ja.kind.dofs();
-            for &k in &self.subtree[a] {
-                let b = self.joint_of_body[k];
-                let rb = self.dof_offset[b]..self.dof_offset[b] + self.joints[b].kind.dofs();
-                for i in ra.clone() {
-                    for j in rb.clone() {
-                        coupled[i * d + j] = true;
-                        coupled[j * d + i] = true;
-                    }
-                }
-            }
-        }
-        coupled
-    }
-
-    /// Which pairs of joint coordinates lie below one joint on the base (one component
-    /// of the tree), row-major d x d: the reduced mass matrix P^T M P is block diagonal
-    /// over the components, and so is its inverse.
-    pub fn same_component(&self) -> Vec<bool> {
-        let d = self.dofs();
-        let mut root = vec![0usize; self.joints.len()];
+    /// Which pairs of joint coordinates lie on one path from the base, or in one
+    /// component of the tree (see [`CoordinateCoupling`]). O(number of coordinates).
+    pub fn coordinate_coupling(&self) -> CoordinateCoupling {
+        let n = self.joints.len();
+        let parent_joint = |j: usize| self.joints[j].parent.map(|b| self.joint_of_body[b]);
+        let mut children = vec![Vec::new(); n];
+        let mut roots = Vec::new();
         for &j in &self.order {
-            root[j] = match self.joints[j].parent {
-                Some(p) => root[self.joint_of_body[p]],
-                None => j,
-            };
-        }
-        let mut of_coordinate = vec![0usize; d];
-        for (j, joint) in self.joints.iter().enumerate() {
-            for i in 0..joint.kind.dofs() {
-                of_coordinate[self.dof_offset[j] + i] = root[j];
+            match parent_joint(j) {
+                Some(p) => children[p].push(j),
+                None => roots.push(j),
             }
         }
-        let mut same = vec![false; d * d];
-        for i in 0..d {
-            for j in 0..d {
-                same[i * d + j] = of_coordinate[i] == of_coordinate[j];
+        // Depth-first entry and exit counts: a is an ancestor of b (or b itself) when
+        // enter[a] <= enter[b] and leave[b] <= leave[a].
+        let (mut enter, mut leave, mut root) = (vec![0; n], vec![0; n], vec![0; n]);
+        let mut clock = 0;
+        for &r in &roots {
+            let mut stack = vec![(r, false)];
+            while let Some((j, done)) = stack.pop() {
+                if done {
+                    leave[j] = clock;
+                    clock += 1;
+                    continue;
+                }
+                enter[j] = clock;
+                clock += 1;
+                root[j] = r;
+                stack.push((j, true));
+                stack.extend(children[j].iter().rev().map(|&c| (c, false)));
             }
         }
-        same
+        let mut joint = Vec::with_capacity(self.dofs());
+        for (j, jt) in self.joints.iter().enumerate() {
+            joint.extend(std::iter::repeat_n(j, jt.kind.dofs()));
+        }
+        CoordinateCoupling {
+            joint,
+            enter,
+            leave,
+            root,
+        }
     }
 
     /// The dof tree of a system without spherical or free joints.

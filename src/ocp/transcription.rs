@@ -30,7 +30,7 @@ use super::variables::{
     add_u_block, DenseGradient, HessianPattern, HessianSequence, HessianSink, Layout, Var,
 };
 use crate::ipopt::{Problem, Scaling};
-use crate::mechanics::{BodyPoint, ReducedDynamics, ReducedTerm};
+use crate::mechanics::{BodyPoint, CoordinateCoupling, ReducedDynamics, ReducedTerm};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::collections::HashMap;
 
@@ -125,12 +125,10 @@ pub struct Transcription {
     rotation_rows: Vec<RotationStepRow>,
     /// The joint coordinates each body's orientation depends on.
     body_dofs: Vec<Vec<usize>>,
-    /// `MultibodySystem::coupled_coordinates`: the (i, j) pairs of joint coordinates on
-    /// one root path, row-major d x d. The dynamics' Jacobian and Hessian blocks, and
-    /// the Hessians of the built-in terms, are handed to Ipopt on these pairs only.
-    coupled: Vec<bool>,
-    /// `MultibodySystem::same_component`, for terms of [`TermCoupling::Components`].
-    same_component: Vec<bool>,
+    /// Which pairs of joint coordinates the tree couples: the dynamics' Jacobian and
+    /// Hessian blocks, and the Hessians of the built-in terms, are handed to Ipopt on
+    /// those pairs only.
+    coupling: CoordinateCoupling,
     custom_rows: Vec<super::custom::CustomRows>,
     /// Factor of each custom row (from the first custom row on), see
     /// [`Transcription::custom_row_scales`].
@@ -276,15 +274,13 @@ impl Transcription {
             .collect();
         let (custom_rows, row) = super::custom::layout_rows(&problem, &layout, start, row)
             .map_err(ProblemError::Invalid)?;
-        let coupled = problem.system.coupled_coordinates();
-        let same_component = problem.system.same_component();
+        let coupling = problem.system.coordinate_coupling();
         let mut t = Transcription {
             path_rows,
             step_rows,
             rotation_rows,
             body_dofs,
-            coupled,
-            same_component,
+            coupling,
             custom_rows,
             custom_scales: Vec::new(),
             rotational: super::quality::rotational_dofs(&problem.system),
@@ -774,7 +770,7 @@ impl Transcription {
                 let m = (rows.node as isize + z) as usize;
                 for i in 0..d {
                     for j in 0..d {
-                        if self.coupled[i * d + j] {
+                        if self.coupling.on_one_root_path(i, j) {
                             emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
                         }
                     }
@@ -900,20 +896,10 @@ impl Transcription {
                 inner: all,
                 factor: sigma * w,
             };
-            match term.coupling() {
-                TermCoupling::RootPaths => {
-                    term.hessian(&ctx, it, &mut self.masked(&mut scaled, &self.coupled))
-                }
-                TermCoupling::Components => term.hessian(
-                    &ctx,
-                    it,
-                    &mut self.masked(&mut scaled, &self.same_component),
-                ),
-                TermCoupling::All => term.hessian(&ctx, it, &mut scaled),
-            }
+            term.hessian(&ctx, it, &mut self.masked(&mut scaled, term.coupling()));
         }
         // Every other term below but the custom rows couples root paths only.
-        let sink = &mut self.masked(all, &self.coupled);
+        let sink = &mut self.masked(all, TermCoupling::RootPaths);
         for rows in &self.dynamics_rows {
             let d = self.layout.dofs;
             let mu = DVector::from_column_slice(&lambda[rows.first_row..rows.first_row + d]);
@@ -961,13 +947,17 @@ impl Transcription {
         super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, all);
     }
 
-    /// `sink` restricted to the pairs of joint coordinates of `mask` (`coupled` or
-    /// `same_component`); entries of other variables pass unchanged.
-    fn masked<'s>(&'s self, sink: &'s mut dyn HessianSink, mask: &'s [bool]) -> TreeMasked<'s> {
+    /// `sink` restricted to the pairs of joint coordinates that `coupling` allows;
+    /// entries of other variables pass unchanged.
+    fn masked<'s>(
+        &'s self,
+        sink: &'s mut dyn HessianSink,
+        coupling: TermCoupling,
+    ) -> TreeMasked<'s> {
         TreeMasked {
             inner: sink,
-            coupled: mask,
-            d: self.layout.dofs,
+            tree: &self.coupling,
+            coupling,
         }
     }
 
@@ -994,8 +984,8 @@ impl Transcription {
 /// in different components (the kinetic energy), where they vanish identically.
 struct TreeMasked<'s> {
     inner: &'s mut dyn HessianSink,
-    coupled: &'s [bool],
-    d: usize,
+    tree: &'s CoordinateCoupling,
+    coupling: TermCoupling,
 }
 
 impl HessianSink for TreeMasked<'_> {
@@ -1004,10 +994,15 @@ impl HessianSink for TreeMasked<'_> {
         let coordinate = |v: Var| match v {
             Var::U(_, i) | Var::Tau(_, i) => i,
         };
-        if !self.coupled[coordinate(a) * self.d + coordinate(b)] {
-            return;
+        let (i, j) = (coordinate(a), coordinate(b));
+        let kept = match self.coupling {
+            TermCoupling::RootPaths => self.tree.on_one_root_path(i, j),
+            TermCoupling::Components => self.tree.same_component(i, j),
+            TermCoupling::All => true,
+        };
+        if kept {
+            self.inner.add(a, b, value);
         }
-        self.inner.add(a, b, value);
     }
 }
 

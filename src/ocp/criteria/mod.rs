@@ -34,11 +34,11 @@ pub struct Context<'a> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TermCoupling {
     /// Coordinates on one root path of the tree
-    /// ([`MultibodySystem::coupled_coordinates`]): terms of torques, of coordinates one
+    /// ([`CoordinateCoupling::on_one_root_path`](crate::mechanics::CoordinateCoupling::on_one_root_path)): terms of torques, of coordinates one
     /// by one, of one body point, or sums of such over bodies.
     RootPaths,
     /// Coordinates below one joint on the base
-    /// ([`MultibodySystem::same_component`]): terms through the reduced mass matrix's
+    /// ([`CoordinateCoupling::same_component`](crate::mechanics::CoordinateCoupling::same_component)): terms through the reduced mass matrix's
     /// inverse (the kinetic energy from the discrete momenta), which couples the
     /// branches of one component but not separate components.
     Components,
