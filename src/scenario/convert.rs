@@ -53,6 +53,15 @@ impl Ctx<'_> {
         ScenarioError::invalid(self.file, field, format!("{message} (fix: {fix})"))
     }
 
+    /// `Err` at `field` when Ipopt would not find the linear solver `name`
+    /// ([`crate::ipopt::linear_solver_availability`]: its message is "what; fix").
+    fn linear_solver(&self, field: &str, name: &str) -> Result<(), ScenarioError> {
+        crate::ipopt::linear_solver_availability(name).map_err(|why| {
+            let (what, fix) = why.rsplit_once("; ").unwrap_or((why.as_str(), ""));
+            self.err(field, what, fix)
+        })
+    }
+
     fn positive(&self, field: String, v: f64) -> Result<f64, ScenarioError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -1278,10 +1287,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         options.seed = seed;
     }
     if let Some(ls) = &s.linear_solver {
-        if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
-            let (what, fix) = why.rsplit_once("; ").unwrap_or((why.as_str(), ""));
-            return Err(ctx.err("solver.linear_solver", what.to_string(), fix.to_string()));
-        }
+        ctx.linear_solver("solver.linear_solver", ls)?;
         options.settings.linear_solver = Some(ls.clone());
     }
     let mut given = Vec::new();
@@ -1303,10 +1309,7 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
             ));
         }
         if let (true, toml::Value::String(ls)) = (name == "linear_solver", value) {
-            if let Err(why) = crate::ipopt::linear_solver_availability(ls) {
-                let (what, fix) = why.rsplit_once("; ").unwrap_or((why.as_str(), ""));
-                return Err(ctx.err(field, what.to_string(), fix.to_string()));
-            }
+            ctx.linear_solver(&field, ls)?;
         }
         if dedicated {
             return Err(ctx.err(
