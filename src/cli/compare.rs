@@ -3,6 +3,7 @@ use super::jobs::{note_early_stop, run_groups, worker_args, Group, JobsArgs, Out
 use super::output::{load, with_criterion, write_solution};
 use super::progress::{install_interrupt_handler, interrupted, Progress};
 use super::{exit, status_code, Overrides};
+use dmocc::ocp::multipliers::MULTIPLIER_CRITERIA;
 use dmocc::ocp::multistart::solve_multi;
 use dmocc::ocp::redundant::REDUNDANT_CRITERIA;
 use dmocc::ocp::solve::TranscriptionKind;
@@ -106,9 +107,16 @@ pub fn run(a: CompareArgs) -> u8 {
             // needs a body point) are left out with a line saying why.
             let mut names = Vec::new();
             let redundant = base.options.transcription == TranscriptionKind::Redundant;
+            let multipliers = base.options.transcription == TranscriptionKind::Multipliers;
             for c in PAPER_CRITERIA {
                 match with_criterion(&base, c) {
                     Err(e) => skipped.push((c.to_string(), e)),
+                    Ok(_) if multipliers && !MULTIPLIER_CRITERIA.contains(&c) => skipped.push((
+                        c.to_string(),
+                        format!(
+                            "the multiplier transcription evaluates {MULTIPLIER_CRITERIA:?} only"
+                        ),
+                    )),
                     Ok(_) if redundant && !REDUNDANT_CRITERIA.contains(&c) => skipped.push((
                         c.to_string(),
                         format!(

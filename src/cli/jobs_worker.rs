@@ -86,6 +86,9 @@ pub struct WireSolution {
     /// Solved in the redundant transcription.
     #[serde(default)]
     redundant: bool,
+    /// Solved in the multiplier transcription.
+    #[serde(default)]
+    multipliers: bool,
 }
 
 /// One [`IterationRecord`].
@@ -158,6 +161,7 @@ impl WireSolution {
             scale_check: sol.scale_check.clone(),
             kkt: sol.kkt.clone(),
             redundant: sol.transcription == dmocc::ocp::solve::TranscriptionKind::Redundant,
+            multipliers: sol.transcription == dmocc::ocp::solve::TranscriptionKind::Multipliers,
         }
     }
 
@@ -219,6 +223,8 @@ impl WireSolution {
             kkt: self.kkt,
             transcription: if self.redundant {
                 dmocc::ocp::solve::TranscriptionKind::Redundant
+            } else if self.multipliers {
+                dmocc::ocp::solve::TranscriptionKind::Multipliers
             } else {
                 dmocc::ocp::solve::TranscriptionKind::Reduced
             },

@@ -284,6 +284,11 @@ pub fn problem_error(s: &Scenario, message: &str) -> String {
             "solver.transcription".to_string(),
             "use transcription = \"reduced\", or a criterion and joints the redundant one supports",
         ))
+    } else if message.starts_with("the multiplier transcription") {
+        Some((
+            "solver.transcription".to_string(),
+            "use transcription = \"reduced\", or a problem the multiplier one supports (docs/scale.md)",
+        ))
     } else {
         None
     };

@@ -333,6 +333,11 @@ impl ProblemBuilder {
             let start = super::initial_guess::default_guess(&self.problem);
             super::redundant::RedundantTranscription::new(self.problem.clone(), &start)?;
         }
+        if self.options.transcription == TranscriptionKind::Multipliers {
+            if let Some(why) = super::multipliers::refusal(&self.problem) {
+                return Err(ProblemError::Invalid(why));
+            }
+        }
         Ok((self.problem, self.options))
     }
 }

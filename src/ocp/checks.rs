@@ -94,5 +94,10 @@ pub fn residuals_in(
             let nlp = super::redundant::RedundantTranscription::new(problem.clone(), it)?;
             Ok(nlp.residuals(it))
         }
+        // The same problem as the reduced one: its residuals are the reduced rows'.
+        super::solve::TranscriptionKind::Multipliers => {
+            let nlp = Transcription::new(problem.clone(), it)?;
+            Ok(residuals(&nlp, it))
+        }
     }
 }

@@ -48,6 +48,17 @@ impl Iterate {
         Self::new(problem, u, tau)
     }
 
+    /// The torques of a trajectory alone (no nodes): what criteria of the torques read.
+    pub fn of_torques(dt: f64, tau: Vec<Vec<f64>>) -> Self {
+        Iterate {
+            dt,
+            u: Vec::new(),
+            tau,
+            nodes: Vec::new(),
+            term_cache: OnceLock::new(),
+        }
+    }
+
     /// A trajectory from its nodes and torques.
     pub fn new(problem: &OptimalControlProblem, u: Vec<Vec<f64>>, tau: Vec<Vec<f64>>) -> Self {
         let nodes = u

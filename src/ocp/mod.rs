@@ -97,6 +97,7 @@ pub mod initial_guess;
 pub mod iterate;
 pub mod kkt_check;
 pub mod lifted_jerk;
+pub mod multipliers;
 pub mod multistart;
 pub mod muscle_driven;
 mod null_space_derivatives;

@@ -101,7 +101,7 @@ pub struct RedundantTranscription {
 /// The joint angle theta of revolute joint `j` from the directors:
 /// atan2(n_2^p . b_1^c, n_1^p . b_1^c) with n_1, n_2 orthogonal to the axis in the parent,
 /// b_1 the same direction fixed in the child.
-fn revolute_angle<T: Real>(system: &MultibodySystem, q: &[T], j: usize) -> T {
+pub(crate) fn revolute_angle<T: Real>(system: &MultibodySystem, q: &[T], j: usize) -> T {
     let joint = &system.joints()[j];
     let JointKind::Revolute { axis } = &joint.kind else {
         return T::zero();

@@ -162,11 +162,12 @@ impl OcpSolution {
 }
 
 impl TranscriptionKind {
-    /// The transcription's name in the scenario files: `reduced` or `redundant`.
+    /// The transcription's name in the scenario files: `reduced`, `redundant` or `multipliers`.
     pub fn name(self) -> &'static str {
         match self {
             TranscriptionKind::Reduced => "reduced",
             TranscriptionKind::Redundant => "redundant",
+            TranscriptionKind::Multipliers => "multipliers",
         }
     }
 }

@@ -2,6 +2,7 @@
 use super::criteria::{criterion_by_name, Context, Criterion};
 use super::initial_guess::{default_guess, interpolated, inverse_kinematics};
 use super::iterate::Iterate;
+use super::multipliers::MultiplierTranscription;
 use super::problem::{OptimalControlProblem, ProblemError};
 use super::redundant::RedundantTranscription;
 use super::transcription::Transcription;
@@ -123,6 +124,10 @@ pub enum TranscriptionKind {
     /// conjugate to the director-built null space (body torques at spherical and free
     /// joints).
     Redundant,
+    /// Director coordinates q_n with the constraint forces' multipliers lambda_n
+    /// ([`MultiplierTranscription`]): the reduced problem's solutions, with O(bodies)
+    /// non-zeros per node; torques conjugate to u as in the reduced one.
+    Multipliers,
 }
 
 impl TranscriptionKind {
@@ -131,6 +136,7 @@ impl TranscriptionKind {
         match self {
             TranscriptionKind::Reduced => super::quality::Forcing::JointTorques,
             TranscriptionKind::Redundant => super::quality::Forcing::NullSpace,
+            TranscriptionKind::Multipliers => super::quality::Forcing::JointTorques,
         }
     }
 }
@@ -347,6 +353,15 @@ fn physical_check(
             let nlp = RedundantTranscription::new(problem.clone(), solution)?;
             (scales, kkt_in(ipopt::Scaled::new(nlp), x, mult))
         }
+        TranscriptionKind::Multipliers => {
+            let nlp = MultiplierTranscription::new(problem.clone(), solution)?;
+            let scales = nlp.scaling_factors().clone();
+            let d = nlp.variable_scaling();
+            (
+                scales,
+                kkt_in(ipopt::Scaled::with_variables(nlp, d), x, mult),
+            )
+        }
     };
     Ok((scale_ratio(start_scales, &scales), kkt.unwrap_or_default()))
 }
@@ -417,6 +432,18 @@ fn solve_once(
             let nlp = &scaled.inner;
             let it = match &run.x {
                 Some(x) => Iterate::new(problem, nlp.joint_angles(x), nlp.torques(x)),
+                None => start.clone(),
+            };
+            (run, it, scales)
+        }
+        TranscriptionKind::Multipliers => {
+            let nlp = MultiplierTranscription::new(problem.clone(), start)?;
+            let scales = nlp.scaling_factors().clone();
+            let d = nlp.variable_scaling();
+            let mut scaled = ipopt::Scaled::with_variables(nlp, d);
+            let run = run_ipopt(&mut scaled, settings, progress)?;
+            let it = match &run.x {
+                Some(x) => scaled.inner.iterate(x),
                 None => start.clone(),
             };
             (run, it, scales)

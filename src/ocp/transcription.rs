@@ -443,64 +443,14 @@ impl Transcription {
         Ok(())
     }
 
-    /// L: the largest centre-of-mass distance from the origin at u_0, or the largest
-    /// radius of gyration sqrt(tr J / m) of a body.
+    /// L: see [`reference_length`].
     fn reference_length(&self, start: &Iterate) -> f64 {
-        let q = &start.nodes[0].q;
-        let mut l = 0.0f64;
-        for (k, body) in self.problem.system.bodies().iter().enumerate() {
-            let phi = nalgebra::Vector3::new(q[12 * k], q[12 * k + 1], q[12 * k + 2]);
-            l = l.max(phi.norm());
-            let e = &body.euler;
-            l = l.max((2.0 * (e[0] + e[1] + e[2]) / body.mass).sqrt());
-        }
-        if l.is_finite() && l > 0.0 {
-            l
-        } else {
-            1.0
-        }
+        reference_length(&self.problem, start)
     }
 
-    /// tau_ref: the inverse dynamics of the start (the DEL rows with zero torques divided by
-    /// dt: what dt/2 (tau_{n-1} + tau_n) must balance), with the inertial floor.
+    /// tau_ref: see [`reference_torque`].
     fn reference_torque(&self, start: &Iterate, length: f64) -> f64 {
-        let d = self.layout.dofs;
-        let rotational = super::quality::rotational_dofs(&self.problem.system);
-        let bare = Iterate::new(
-            &self.problem,
-            start.u.clone(),
-            vec![vec![0.0; d]; start.intervals()],
-        );
-        let del = ReducedTerm::discrete_euler_lagrange(self.problem.dt());
-        let mut tau = 0.0f64;
-        for node in 1..self.layout.intervals {
-            let e = self.dynamics.value(&del, &bare.around(node, &del));
-            for (i, v) in e.iter().enumerate() {
-                // A force on a translation does tau = F L of torque.
-                let unit = if rotational[i] { 1.0 } else { length };
-                tau = tau.max(v.abs() * unit / self.problem.dt());
-            }
-        }
-        let static_torque = start.nodes[0]
-            .jacobian
-            .tr_mul(&self.dynamics.potential_gradient);
-        for (i, v) in static_torque.iter().enumerate() {
-            tau = tau.max(v.abs() * if rotational[i] { 1.0 } else { length });
-        }
-        let inertia = self
-            .problem
-            .system
-            .reduced_mass(&start.nodes[0])
-            .symmetric_eigenvalues()
-            .amax();
-        let t = self.problem.duration;
-        let floor = inertia / (t * t);
-        let tau = tau.max(floor);
-        if tau.is_finite() && tau > 0.0 {
-            tau
-        } else {
-            1.0
-        }
+        reference_torque(&self.problem, &self.dynamics, start, length)
     }
 
     /// The natural unit of every variable: 1 rad, L for translations, tau_ref for torques,
@@ -1051,10 +1001,72 @@ fn moving_direction(
     (moving, first.expect("at least one sample"))
 }
 
+/// L: the largest centre-of-mass distance from the origin at u_0, or the largest
+/// radius of gyration sqrt(tr J / m) of a body.
+pub(crate) fn reference_length(problem: &OptimalControlProblem, start: &Iterate) -> f64 {
+    let q = &start.nodes[0].q;
+    let mut l = 0.0f64;
+    for (k, body) in problem.system.bodies().iter().enumerate() {
+        let phi = nalgebra::Vector3::new(q[12 * k], q[12 * k + 1], q[12 * k + 2]);
+        l = l.max(phi.norm());
+        let e = &body.euler;
+        l = l.max((2.0 * (e[0] + e[1] + e[2]) / body.mass).sqrt());
+    }
+    if l.is_finite() && l > 0.0 {
+        l
+    } else {
+        1.0
+    }
+}
+
+/// tau_ref: the inverse dynamics of the start (the DEL rows with zero torques divided by
+/// dt: what dt/2 (tau_{n-1} + tau_n) must balance), with the inertial floor.
+pub(crate) fn reference_torque(
+    problem: &OptimalControlProblem,
+    dynamics: &ReducedDynamics,
+    start: &Iterate,
+    length: f64,
+) -> f64 {
+    let d = problem.dofs();
+    let rotational = super::quality::rotational_dofs(&problem.system);
+    let bare = Iterate::new(
+        problem,
+        start.u.clone(),
+        vec![vec![0.0; d]; start.intervals()],
+    );
+    let del = ReducedTerm::discrete_euler_lagrange(problem.dt());
+    let mut tau = 0.0f64;
+    for node in 1..problem.intervals {
+        let e = dynamics.value(&del, &bare.around(node, &del));
+        for (i, v) in e.iter().enumerate() {
+            // A force on a translation does tau = F L of torque.
+            let unit = if rotational[i] { 1.0 } else { length };
+            tau = tau.max(v.abs() * unit / problem.dt());
+        }
+    }
+    let static_torque = start.nodes[0].jacobian.tr_mul(&dynamics.potential_gradient);
+    for (i, v) in static_torque.iter().enumerate() {
+        tau = tau.max(v.abs() * if rotational[i] { 1.0 } else { length });
+    }
+    let inertia = problem
+        .system
+        .reduced_mass(&start.nodes[0])
+        .symmetric_eigenvalues()
+        .amax();
+    let t = problem.duration;
+    let floor = inertia / (t * t);
+    let tau = tau.max(floor);
+    if tau.is_finite() && tau > 0.0 {
+        tau
+    } else {
+        1.0
+    }
+}
+
 /// The components of a point target that depend on u (sampled at the start and at seeded
 /// random configurations within the bounds); a component that never moves must already
 /// sit at its target.
-fn moving_components(
+pub(crate) fn moving_components(
     problem: &OptimalControlProblem,
     point: &BodyPoint,
     position: &Vector3<f64>,

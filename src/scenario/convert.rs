@@ -1242,11 +1242,14 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         Some("redundant") => {
             options.transcription = crate::ocp::solve::TranscriptionKind::Redundant
         }
+        Some("multipliers") => {
+            options.transcription = crate::ocp::solve::TranscriptionKind::Multipliers
+        }
         Some(other) => {
             return Err(ctx.err(
                 "solver.transcription",
                 format!("`{other}` is not a transcription"),
-                "use \"reduced\" or \"redundant\"",
+                "use \"reduced\", \"redundant\" or \"multipliers\"",
             ))
         }
     }

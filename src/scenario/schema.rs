@@ -294,8 +294,9 @@ pub struct SolverSpec {
     pub max_iter: Option<usize>,
     /// Ipopt's print_level (default 0).
     pub print_level: Option<i32>,
-    /// `reduced` (joint angles, the default) or `redundant` (director coordinates, body
-    /// torques at spherical and free joints).
+    /// `reduced` (joint angles, the default), `redundant` (director coordinates, body
+    /// torques at spherical and free joints) or `multipliers` (director coordinates and
+    /// constraint forces: linear in the number of bodies, for long chains).
     pub transcription: Option<String>,
     /// Number of starts of the multi-start (default 1).
     pub starts: Option<usize>,

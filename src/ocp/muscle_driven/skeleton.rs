@@ -67,6 +67,9 @@ impl Skeleton {
                     base, start,
                 )?))
             }
+            TranscriptionKind::Multipliers => Err(ProblemError::Invalid(
+                "the multiplier transcription takes torque-driven problems only: use transcription = \"reduced\" or \"redundant\" with muscles".into(),
+            )),
         }
     }
 
