@@ -54,6 +54,61 @@ fn grids_are_checked_before_running() {
     }
 }
 
+#[test]
+fn malformed_vary_values_exit_2_with_the_form_expected() {
+    // Not of the form PATH=VALUES: no `=`, no path before it, no values after it. Each is
+    // a bad command line (2), whatever else is given, and says what form is expected; a
+    // well-formed value with a path the scenario cannot have stays bad input (1,
+    // cli_sweep's a_bad_path_fails_with_exit_1_naming_it).
+    let dir = fresh("vary_form");
+    let s = finger_path();
+    let s = s.to_str().unwrap();
+    for (vary, why) in [
+        ("=1", "no parameter path before `=`"),
+        ("=", "no parameter path before `=`"),
+        (" =1,2", "no parameter path before `=`"),
+        ("=0.5:1.5:3", "no parameter path before `=`"),
+        ("T", "no `=`"),
+        ("time.duration", "no `=`"),
+        ("T=", "no values after `=`"),
+        ("T= ", "no values after `=`"),
+        ("T=,", "no values after `=`"),
+        ("T=::", "no values after `=`"),
+    ] {
+        let o = run_in(&dir, &["sweep", s, "--out", "o", "--vary", vary]);
+        let e = err(&o);
+        assert_eq!(code(&o), Some(2), "--vary {vary:?}: {e}");
+        assert!(
+            e.contains(&format!("--vary `{vary}`: {why}")),
+            "{vary:?}: {e}"
+        );
+        assert!(
+            e.contains("expected PATH=A:B:K or PATH=V1,V2,... (e.g. --vary T=0.5,1.0)"),
+            "{vary:?}: {e}"
+        );
+        assert!(!dir.join("o").exists(), "ran anyway");
+    }
+    // The form is checked before any path: a malformed value beside a bad path is 2.
+    let o = run_in(
+        &dir,
+        &[
+            "sweep",
+            s,
+            "--out",
+            "o",
+            "--vary",
+            "target.w=1",
+            "--vary",
+            "=1",
+        ],
+    );
+    assert_eq!(code(&o), Some(2), "{}", err(&o));
+    // A well-formed value with a malformed path is still bad input.
+    let o = run_in(&dir, &["sweep", s, "--out", "o", "--vary", "joints[x].a=1"]);
+    assert_eq!(code(&o), Some(1), "{}", err(&o));
+    assert!(!dir.join("o").exists(), "ran anyway");
+}
+
 /// The pids of the `dmocc solve` processes whose command line mentions `marker`.
 fn workers(marker: &str) -> Vec<u32> {
     let mut pids = Vec::new();

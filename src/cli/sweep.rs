@@ -161,12 +161,29 @@ fn grid_size(axes: &[Axis]) -> Result<usize, String> {
         })
 }
 
+/// The form of a `--vary` value, for the messages about a malformed one.
+const VARY_FORM: &str = "expected PATH=A:B:K or PATH=V1,V2,... (e.g. --vary T=0.5,1.0)";
+
+/// Splits `PATH=VALUES` into the (trimmed) path and the values' text; a value without
+/// `=`, with an empty path or with no values is a malformed command line (exit 2), with
+/// the form expected.
+fn split_vary(arg: &str) -> Result<(&str, &str), String> {
+    let bad = |why: &str| format!("--vary `{arg}`: {why}; {VARY_FORM}");
+    let (name, spec) = arg.split_once('=').ok_or_else(|| bad("no `=`"))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(bad("no parameter path before `=`"));
+    }
+    if spec.split([',', ':']).all(|s| s.trim().is_empty()) {
+        return Err(bad("no values after `=`"));
+    }
+    Ok((name, spec))
+}
+
 /// Parses `PATH=A:B:K` or `PATH=V1,V2,...`.
 fn parse_axis(arg: &str) -> Result<Axis, String> {
-    let (name, spec) = arg.split_once('=').ok_or_else(|| {
-        format!("--vary `{arg}`: expected PATH=A:B:K or PATH=V1,V2,... (e.g. T=0.5,1.0)")
-    })?;
-    let name = name.trim().to_string();
+    let (name, spec) = split_vary(arg)?;
+    let name = name.to_string();
     overrides::parse_path(&name).map_err(|e| format!("--vary {e}"))?;
     let parts: Vec<&str> = spec.split(':').collect();
     let values: Vec<Value> = if parts.len() == 3 {
@@ -220,7 +237,7 @@ fn parse_axis(arg: &str) -> Result<Axis, String> {
         ));
     };
     if values.is_empty() {
-        return Err(format!("--vary `{arg}`: no values"));
+        return Err(format!("--vary `{arg}`: no values; {VARY_FORM}"));
     }
     if values.len() > MAX_POINTS {
         return Err(format!(
@@ -670,13 +687,18 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
         Some(s) => parse_shard(s).map_err(|m| (exit::USAGE, m))?,
         None => (1, 1),
     };
-    // A path that cannot exist is bad input (1), like one the scenario lacks; a malformed
-    // list of values is a bad command line (2).
-    for v in &a.vary {
-        if let Some((path, _)) = v.split_once('=') {
-            overrides::parse_path(path.trim())
-                .map_err(|e| input(format!("{}: --vary {e}", scenario.display())))?;
-        }
+    // A value not of the form PATH=VALUES (no `=`, no path, no values) or a malformed
+    // list of values is a bad command line (2); a path that cannot exist is bad input
+    // (1), like one the scenario lacks.
+    let paths: Vec<&str> = a
+        .vary
+        .iter()
+        .map(|v| split_vary(v).map(|(path, _)| path))
+        .collect::<Result<_, _>>()
+        .map_err(|m| (exit::USAGE, m))?;
+    for path in paths {
+        overrides::parse_path(path)
+            .map_err(|e| input(format!("{}: --vary {e}", scenario.display())))?;
     }
     let axes: Vec<Axis> = a
         .vary
