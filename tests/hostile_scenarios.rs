@@ -128,6 +128,100 @@ fn ipopt_options_are_checked_against_ipopt() {
 }
 
 #[test]
+fn ipopt_says_nothing_on_stdout_while_options_are_checked() {
+    // Ipopt prints "Tried to set Option: ..." (and the option's documentation) on stdout
+    // for an option it rejects, before any print_level holds; the probe of
+    // [solver.options] captures it, and dmocc's message, with Ipopt's reason, goes to
+    // stderr with the file:line:column of the option.
+    let dir = fresh("options_stdout");
+    let ipopt_text = [
+        "Tried to set",
+        "is not a valid setting",
+        "###",
+        "Check the option documentation",
+    ];
+    for (k, (entry, field, reason)) in [
+        (
+            "not_an_option = 3",
+            "solver.options.not_an_option",
+            "Tried to set Option: not_an_option. It is not a valid option.",
+        ),
+        (
+            "mu_init = -1.0",
+            "solver.options.mu_init",
+            "is not a valid setting for Option: mu_init",
+        ),
+        (
+            "mu_strategy = \"sideways\"",
+            "solver.options.mu_strategy",
+            "is not a valid setting for Option: mu_strategy",
+        ),
+        (
+            "max_soc = 2.5",
+            "solver.options.max_soc",
+            "It is a valid option, but it is of type Integer, not of type Number.",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let file = format!("bad{k}.toml");
+        let text = format!("{}\n[solver.options]\n{entry}\n", finger(&[]));
+        std::fs::write(dir.join(&file), &text).unwrap();
+        let o = run_in(&dir, &["check", &file]);
+        let (out, e) = (String::from_utf8_lossy(&o.stdout), err(&o));
+        assert_eq!(code(&o), Some(1), "{entry}: {e}");
+        for t in ipopt_text {
+            assert!(!out.contains(t), "{entry}: Ipopt's `{t}` on stdout: {out}");
+        }
+        let line = text.lines().count();
+        assert!(
+            e.contains(&format!("{file}:{line}:")) && e.contains(&format!("field `{field}`")),
+            "{entry}: {e}"
+        );
+        assert!(e.contains(reason) && e.contains("(Ipopt: "), "{entry}: {e}");
+        assert_eq!(e.lines().count(), 1, "{entry}: one line: {e}");
+    }
+    // An integer for a numeric option is retried as a number and taken: check and solve
+    // succeed with nothing of Ipopt's on stdout.
+    let text = format!("{}\n[solver.options]\nmu_init = 1\n", finger(&[]));
+    std::fs::write(dir.join("good.toml"), &text).unwrap();
+    for cmd in [
+        vec!["check", "good.toml"],
+        vec![
+            "solve",
+            "good.toml",
+            "--quiet",
+            "--intervals",
+            "10",
+            "--starts",
+            "1",
+            "--out",
+            "o",
+        ],
+    ] {
+        let o = run_in(&dir, &cmd);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_ne!(code(&o), Some(1), "{cmd:?}: {}", err(&o));
+        for t in ipopt_text {
+            assert!(!out.contains(t), "{cmd:?}: Ipopt's `{t}` on stdout: {out}");
+        }
+        assert!(!err(&o).contains("Tried to set"), "{cmd:?}: {}", err(&o));
+    }
+    // The library's error carries the reason too.
+    let e = scenario::parse(
+        &format!("{}\n[solver.options]\nnot_an_option = 3\n", finger(&[])),
+        "x.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("(Ipopt: Tried to set Option: not_an_option."),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_setting_given_twice_is_an_error() {
     // The scenario has `[solver] max_iter = 3000`.
     let text = format!("{}\n[solver.options]\nmax_iter = 5\n", finger(&[]));

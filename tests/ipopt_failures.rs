@@ -317,7 +317,8 @@ fn rejected_options_are_errors() {
         err,
         Error::InvalidOption {
             name: "no_such_option".into(),
-            value: "1".into()
+            value: "1".into(),
+            reason: String::new()
         }
     );
 
@@ -326,7 +327,7 @@ fn rejected_options_are_errors() {
         .solve(&mut Rosen::new(Fault::None))
         .unwrap_err();
     assert!(
-        matches!(&err, Error::InvalidOption { name, value } if name == "mu_strategy" && value.contains("foo")),
+        matches!(&err, Error::InvalidOption { name, value, .. } if name == "mu_strategy" && value.contains("foo")),
         "{err:?}"
     );
 

@@ -116,12 +116,15 @@ pub enum Error {
         reason: String,
     },
     /// Ipopt rejected an option: unknown name, or a value of the wrong type or range.
-    #[error("Ipopt rejected option {name} = {value}")]
+    #[error("Ipopt rejected option {name} = {value}{}", ipopt_said(.reason))]
     InvalidOption {
         /// The option name.
         name: String,
         /// The value, as text.
         value: String,
+        /// Ipopt's own reason, the first line it printed (when the solver captured it:
+        /// [`super::Solver::capturing_option_messages`]; else empty).
+        reason: String,
     },
     /// Ipopt could not open the output file.
     #[error("Ipopt could not open output file {path}")]
@@ -167,4 +170,13 @@ pub enum Error {
         /// The callback name.
         callback: &'static str,
     },
+}
+
+/// ` (Ipopt: REASON)`, or nothing without a reason.
+fn ipopt_said(reason: &str) -> String {
+    if reason.is_empty() {
+        String::new()
+    } else {
+        format!(" (Ipopt: {reason})")
+    }
 }

@@ -13,6 +13,7 @@
 //! [`check_derivatives`] compares a problem's derivatives with central
 //! finite differences.
 
+mod console;
 mod derivative_check;
 mod error;
 mod ffi;

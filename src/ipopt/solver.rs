@@ -168,12 +168,26 @@ pub struct Solution {
 #[derive(Debug, Clone, Default)]
 pub struct Solver {
     settings: Settings,
+    capture_option_messages: bool,
 }
 
 impl Solver {
     /// A solver with these settings.
     pub fn new(settings: Settings) -> Self {
-        Solver { settings }
+        Solver {
+            settings,
+            capture_option_messages: false,
+        }
+    }
+
+    /// This solver with Ipopt's console captured while the options are set: the lines
+    /// Ipopt prints about an option it rejects ("Tried to set Option: ...") do not reach
+    /// standard output, and the first of them is the `reason` of the
+    /// [`Error::InvalidOption`]. (Descriptor 1 is redirected for that moment, with
+    /// Rust's stdout locked; the iterations still print as `print_level` says.)
+    pub fn capturing_option_messages(mut self) -> Self {
+        self.capture_option_messages = true;
+        self
     }
 
     /// The settings.
@@ -242,9 +256,23 @@ impl Solver {
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         super::linear_solver::prepare(&mut options);
         let handle = Handle::create::<P>(&mut layout, state.jac_rows.len(), state.hess_rows.len())?;
-        for (name, value) in &options {
-            handle.add_option(name, value)?;
-        }
+        let capture = if self.capture_option_messages {
+            super::console::Capture::start()
+        } else {
+            None
+        };
+        let set = options
+            .iter()
+            .try_for_each(|(name, value)| handle.add_option(name, value));
+        let said = capture.map(super::console::Capture::finish);
+        set.map_err(|e| match (e, said) {
+            (Error::InvalidOption { name, value, .. }, Some(said)) => Error::InvalidOption {
+                name,
+                value,
+                reason: super::console::first_line(&said),
+            },
+            (e, _) => e,
+        })?;
         if let Some(path) = &self.settings.output_file {
             handle.open_output_file(path, self.settings.output_file_print_level)?;
         }
@@ -353,6 +381,7 @@ impl Handle {
         let rejected = || Error::InvalidOption {
             name: name.to_owned(),
             value: value.to_string(),
+            reason: String::new(),
         };
         let c_name = CString::new(name).map_err(|_| rejected())?;
         let key = c_name.as_ptr() as *mut c_char;

@@ -1350,13 +1350,19 @@ fn solve_options(ctx: &Ctx, s: &SolverSpec) -> Result<SolveOptions, ScenarioErro
         given
     } else {
         super::probe::probe_options(&given).map_err(|e| {
-            let name = match &e {
-                crate::ipopt::Error::InvalidOption { name, .. } => name.clone(),
-                _ => String::new(),
+            let (name, said) = match &e {
+                crate::ipopt::Error::InvalidOption { name, reason, .. } => {
+                    (name.clone(), !reason.is_empty())
+                }
+                _ => (String::new(), false),
             };
             ctx.err(
                 format!("solver.options.{name}").trim_end_matches('.'),
-                format!("{e}: Ipopt 3.11 has no option of this name, or it takes another type or range"),
+                if said {
+                    e.to_string()
+                } else {
+                    format!("{e}: Ipopt 3.11 has no option of this name, or it takes another type or range")
+                },
                 "correct the name, or give a value of the type and range Ipopt's documentation lists for it (https://coin-or.github.io/Ipopt/OPTIONS.html)",
             )
         })?

@@ -1,7 +1,9 @@
 //! `[solver.options]` checked against Ipopt itself before anything is solved: Ipopt knows
 //! its options (names, types, ranges), so each one is handed to it on a one-variable
 //! problem (min x^2, stopped after iteration 0), where an unknown name or a value of the
-//! wrong type or range is refused exactly as it would be in the real solve.
+//! wrong type or range is refused exactly as it would be in the real solve. What Ipopt
+//! prints about a rejected option is captured (nothing reaches stdout) and its first line
+//! is the error's `reason`.
 use crate::ipopt::{Error, OptionValue, Problem, Settings, Solver};
 
 /// min x^2 over one unbounded variable, without constraints.
@@ -71,7 +73,11 @@ fn probe(name: &str, value: &OptionValue) -> Result<(), Error> {
         .with_option(name, value.clone())
         .with_option("print_level", OptionValue::Int(0))
         .with_option("max_iter", OptionValue::Int(0));
-    match Solver::new(settings).solve(&mut Probe) {
+    // Ipopt prints why it rejects an option on stdout: captured into the error instead.
+    match Solver::new(settings)
+        .capturing_option_messages()
+        .solve(&mut Probe)
+    {
         Err(e @ (Error::InvalidOption { .. } | Error::InvalidSettings { .. })) => Err(e),
         _ => Ok(()),
     }
