@@ -319,6 +319,122 @@ fn problems_that_cannot_be_posed_are_located_input_errors() {
     }
 }
 
+/// The finger with every body's shape and density replaced (None: kept).
+fn finger_bodies(shape: Option<&str>, matter: &str) -> String {
+    let mut text = finger(&[]);
+    for (from, kind) in [
+        ("length = 0.0466, radius = 0.0100", "cylinder"),
+        ("length = 0.0272, radius = 0.0090", "cylinder"),
+        ("length = 0.0184, radius = 0.0080", "cone"),
+    ] {
+        if let Some(to) = shape {
+            text = text.replacen(
+                &format!("{{ type = \"{kind}\", {from} }}"),
+                &format!("{{ type = \"{kind}\", {to} }}"),
+                1,
+            );
+        }
+    }
+    text.replace("density = 1100.0", matter)
+}
+
+#[test]
+fn scales_out_of_range_are_located_at_the_field_that_sets_them() {
+    // The transcription refuses a reference torque or a system size outside SCALE_RANGE
+    // ([1e-140, 1e140]); the error names the field that sets it, at its line and column.
+    let dir = fresh("scales");
+    // A tiny finger (lengths 1e-141 m) posed by a final configuration: its size is out
+    // of range at the low end, its torques (m g L = 1e-130 N m) are not.
+    let tiny = {
+        let t = finger_bodies(Some("length = 1e-141, radius = 1e-142"), "mass = 1e10");
+        let t = t.replace(
+            "body = \"distal\"                       # the fingertip: the cone's apex (its distal end)\nposition = [0.0, 0.049, 0.04]",
+            "configuration_deg = [10.0, 20.0, 30.0]",
+        );
+        t[..t.find("[report").unwrap()].to_string()
+    };
+    let cases: Vec<(String, &str, &str, &str)> = vec![
+        // (text, field, the text at the field's value, what is out of range)
+        (
+            finger_bodies(None, "density = 1e-150"),
+            "bodies[0].density",
+            "1e-150",
+            "the reference torque is ",
+        ),
+        (
+            finger_bodies(None, "density = 1e150"),
+            "bodies[0].density",
+            "1e150",
+            "the reference torque is ",
+        ),
+        // The heaviest body sets the torque.
+        (
+            finger(&[(
+                "radius = 0.0090 }\ndensity = 1100.0",
+                "radius = 0.0090 }\ndensity = 1e150",
+            )]),
+            "bodies[1].density",
+            "1e150",
+            "the reference torque is ",
+        ),
+        (
+            finger(&[(
+                "gravity = [0.0, 0.0, -9.81]",
+                "gravity = [0.0, 0.0, -1e300]",
+            )]),
+            "gravity",
+            "[0.0, 0.0, -1e300]",
+            "the reference torque is ",
+        ),
+        (
+            finger(&[(
+                "bounds_deg = [-45.0, 45.0]",
+                "bounds_deg = [-45.0, 45.0]\nstiffness = 1e150",
+            )]),
+            "joints[0].stiffness",
+            "1e150",
+            "the reference torque is ",
+        ),
+        (
+            tiny,
+            "bodies[2].shape",
+            "{ type = \"cone\"",
+            "the system's size is 2.25e-141",
+        ),
+    ];
+    for (k, (text, field, value, what)) in cases.iter().enumerate() {
+        let file = format!("s{k}.toml");
+        std::fs::write(dir.join(&file), text).unwrap();
+        let at = text.find(value).expect("the value is in the text");
+        let line = text[..at].matches('\n').count() + 1;
+        let column = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
+        for cmd in [
+            vec!["check", file.as_str()],
+            vec!["solve", &file, "--quiet", "--intervals", "10", "--out", "o"],
+        ] {
+            let o = run_in(&dir, &cmd);
+            let e = err(&o);
+            assert_eq!(code(&o), Some(1), "{cmd:?}: {e}");
+            assert!(
+                e.contains(&format!("{file}:{line}:{column}: field `{field}`: {what}")),
+                "{cmd:?}: expected {file}:{line}:{column} and `{field}`: {e}"
+            );
+            assert!(
+                e.contains("outside [1e-140, 1e140]") && e.contains("(fix: give "),
+                "{cmd:?}: {e}"
+            );
+        }
+    }
+    // Just inside the range the tiny finger is accepted (100 times larger: 2.25e-139 m).
+    let inside = cases[5]
+        .0
+        .replace("1e-141", "1e-139")
+        .replace("1e-142", "1e-140");
+    std::fs::write(dir.join("inside.toml"), inside).unwrap();
+    let o = run_in(&dir, &["check", "inside.toml"]);
+    assert_eq!(code(&o), Some(0), "{}", err(&o));
+}
+
 #[test]
 fn a_target_just_beyond_reach_shows_the_difference() {
     // The chain reaches 0.0922 m from the MCP joint along y (outstretched).

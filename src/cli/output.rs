@@ -265,27 +265,28 @@ pub fn solve_error(s: &Scenario, e: &dmocc::ocp::solve::SolveError) -> (u8, Stri
 /// A problem error (a [`dmocc::ocp::ProblemError`]'s text) with the scenario field it is
 /// about, its line and column, and a fix.
 pub fn problem_error(s: &Scenario, message: &str) -> String {
-    let field_fix: Option<(String, &str)> = if let Some(rest) =
+    let field_fix: Option<(String, String)> = if let Some(rest) =
         message.strip_prefix("path constraint ")
     {
         rest.split(':').next().and_then(|i| i.trim().parse::<usize>().ok()).map(|i| {
             (
                 format!("path_constraints[{i}]"),
-                "the point cannot move along this direction: move the bounds to include its value, or remove the constraint",
+                "the point cannot move along this direction: move the bounds to include its value, or remove the constraint".to_string(),
             )
         })
     } else if message.starts_with("target component") {
         Some((
             if s.spec.targets.is_some() { "targets" } else { "target.position" }.to_string(),
-            "set this component to the value the point has in every configuration (e.g. x = 0 for the planar finger)",
+            "set this component to the value the point has in every configuration (e.g. x = 0 for the planar finger)".to_string(),
         ))
     } else if message.starts_with("the redundant transcription") {
         Some((
             "solver.transcription".to_string(),
-            "use transcription = \"reduced\", or a criterion and joints the redundant one supports",
+            "use transcription = \"reduced\", or a criterion and joints the redundant one supports"
+                .to_string(),
         ))
     } else {
-        None
+        scale_source(s, message)
     };
     match field_fix {
         Some((field, fix)) => {
@@ -304,4 +305,161 @@ pub fn problem_error(s: &Scenario, message: &str) -> String {
         }
         None => format!("{}: {message}", s.file),
     }
+}
+
+/// The field that sets a scale outside [`dmocc::ocp::problem::SCALE_RANGE`] (the message
+/// of the transcription's scale check: `the reference torque is V ...`, `the system's
+/// size is V ...`, `the criterion's scale is V ...`), and its fix.
+///
+/// The reference torque: when it is too large and the problem without gravity (or without
+/// the joints' springs and dampers) has it in range, `gravity` (the stiffest or most
+/// damped joint's `stiffness` or `damping`); else the masses, i.e. the heaviest body's
+/// `density` or `mass` (the torque is proportional to the masses, and the heaviest body
+/// sets it at both ends). The system's size: the body farthest from the origin or of the
+/// largest radius of gyration at u_0 (its `shape`, or the joint that places it). The
+/// criterion's scale: `criterion`.
+fn scale_source(s: &Scenario, message: &str) -> Option<(String, String)> {
+    use dmocc::ocp::{initial_guess::default_guess, Transcription};
+    let value = |what: &str| -> Option<f64> {
+        let rest = message.strip_prefix(what)?.strip_prefix(" is ")?;
+        rest.split_whitespace().next()?.parse().ok()
+    };
+    let p = &s.problem;
+    let sys = &p.system;
+    let heaviest = || {
+        let k = (0..sys.bodies().len())
+            .max_by(|&a, &b| sys.bodies()[a].mass.total_cmp(&sys.bodies()[b].mass))?;
+        let by_density = s.spec.bodies.get(k).is_some_and(|b| b.density.is_some());
+        Some(if by_density {
+            (
+                format!("bodies[{k}].density"),
+                "give the body's density in kg/m^3 (water: 1000)".to_string(),
+            )
+        } else {
+            (
+                format!("bodies[{k}].mass"),
+                "give the body's mass in kg".to_string(),
+            )
+        })
+    };
+    if let Some(tau) = value("the reference torque") {
+        // Whether the problem changed by `change` still has its reference torque refused.
+        let refused = |change: &dyn Fn(&mut dmocc::ocp::OptimalControlProblem) -> bool| {
+            let mut q = p.clone();
+            if !change(&mut q) {
+                return true;
+            }
+            let guess = default_guess(&q);
+            matches!(Transcription::new(q, &guess), Err(e) if e.to_string().starts_with("the reference torque"))
+        };
+        if tau > 1.0 {
+            let no_gravity = |q: &mut dmocc::ocp::OptimalControlProblem| {
+                q.system.gravity = nalgebra::Vector3::zeros();
+                true
+            };
+            if s.spec.gravity.is_some() && sys.gravity.norm() > 0.0 && !refused(&no_gravity) {
+                return Some((
+                    "gravity".to_string(),
+                    "give the gravitational acceleration in m/s^2, e.g. [0.0, 0.0, -9.81]"
+                        .to_string(),
+                ));
+            }
+            if let Some(springs) = sys.springs() {
+                let no_springs = |q: &mut dmocc::ocp::OptimalControlProblem| {
+                    let zero = vec![0.0; springs.stiffness.len()];
+                    let none = dmocc::mechanics::JointSprings {
+                        stiffness: zero.clone(),
+                        damping: zero,
+                        rest: springs.rest.clone(),
+                    };
+                    match q.system.clone().with_springs(none) {
+                        Ok(system) => {
+                            q.system = system;
+                            true
+                        }
+                        Err(_) => false,
+                    }
+                };
+                if !refused(&no_springs) {
+                    let per_second = 1.0 / p.duration;
+                    let (i, stiff) = (0..springs.stiffness.len())
+                        .map(|i| {
+                            let (k, c) = (springs.stiffness[i], springs.damping[i] * per_second);
+                            (i, k >= c, k.max(c))
+                        })
+                        .max_by(|a, b| a.2.total_cmp(&b.2))
+                        .map(|(i, stiff, _)| (i, stiff))?;
+                    let j = (0..sys.joints().len()).find(|&j| {
+                        (sys.dof_offset(j)..sys.dof_offset(j) + sys.joints()[j].kind.dofs())
+                            .contains(&i)
+                    })?;
+                    let local = i - sys.dof_offset(j);
+                    let (key, unit) = if stiff {
+                        ("stiffness", "N m/rad")
+                    } else {
+                        ("damping", "N m s/rad")
+                    };
+                    let spec = s.spec.joints.get(j);
+                    let per_dof = spec.and_then(|js| {
+                        if stiff {
+                            js.stiffness.as_ref()
+                        } else {
+                            js.damping.as_ref()
+                        }
+                    });
+                    let index = if matches!(per_dof, Some(dmocc::scenario::schema::PerDof::Many(_)))
+                    {
+                        format!("[{local}]")
+                    } else {
+                        String::new()
+                    };
+                    return Some((
+                        format!("joints[{j}].{key}{index}"),
+                        format!("give the joint's {key} in {unit}"),
+                    ));
+                }
+            }
+        }
+        return heaviest();
+    }
+    if value("the system's size").is_some() {
+        let guess = default_guess(p);
+        let q = &guess.nodes.first()?.q;
+        let (k, gyration) = sys
+            .bodies()
+            .iter()
+            .enumerate()
+            .map(|(k, b)| {
+                let e = &b.euler;
+                let r = (2.0 * (e[0] + e[1] + e[2]) / b.mass).sqrt();
+                let phi = nalgebra::Vector3::new(q[12 * k], q[12 * k + 1], q[12 * k + 2]).norm();
+                (k, r >= phi, r.max(phi))
+            })
+            .max_by(|a, b| a.2.total_cmp(&b.2))
+            .map(|(k, gyration, _)| (k, gyration))?;
+        // Placed by a joint point the file gives, or by the bodies' lengths.
+        let j = sys.joint_of_body(k);
+        let placed = s.spec.joints.get(j).and_then(|js| {
+            js.parent_point
+                .map(|_| "parent_point")
+                .or(js.child_point.map(|_| "child_point"))
+        });
+        return Some(match placed {
+            Some(key) if !gyration => (
+                format!("joints[{j}].{key}"),
+                "give the joint's point in metres, at distances of the bodies' sizes".to_string(),
+            ),
+            _ => (
+                format!("bodies[{k}].shape"),
+                "give the bodies' dimensions in metres".to_string(),
+            ),
+        });
+    }
+    if value("the criterion's scale").is_some() {
+        return Some((
+            "criterion".to_string(),
+            "weigh the criterion's terms so that the criterion is of order 1 at the start, or change masses, lengths and the duration".to_string(),
+        ));
+    }
+    None
 }
