@@ -358,6 +358,40 @@ fn rejected_options_are_errors() {
 }
 
 #[test]
+fn captured_option_messages_are_the_reason() {
+    // With the console captured, what Ipopt prints about a rejected option becomes the
+    // error's reason (and its Display); a solve after it prints and succeeds as usual.
+    for (name, value, said) in [
+        (
+            "no_such_option",
+            OptionValue::Int(1),
+            "Tried to set Option: no_such_option. It is not a valid option.",
+        ),
+        (
+            "tol",
+            OptionValue::Num(-1.0),
+            "is not a valid setting for Option: tol",
+        ),
+    ] {
+        let s = Settings::default().with_option(name, value);
+        let err = Solver::new(s)
+            .capturing_option_messages()
+            .solve(&mut Rosen::new(Fault::None))
+            .unwrap_err();
+        assert!(
+            matches!(&err, Error::InvalidOption { name: n, reason, .. } if n == name && reason.contains(said)),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("(Ipopt: "), "{err}");
+    }
+    let ok = Solver::new(Settings::default())
+        .capturing_option_messages()
+        .solve(&mut Rosen::new(Fault::None))
+        .unwrap();
+    assert_eq!(ok.status, Status::Succeeded);
+}
+
+#[test]
 fn settings_validate_catches_obvious_errors() {
     assert!(Settings::default().validate().is_ok());
     let bad = [
