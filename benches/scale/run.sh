@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Memory and time of dmocc against the number of bodies of a planar chain (chain.py):
 # `dmocc check` (model, reduced NLP structure, inverse kinematics of the target) and
-# one-start `dmocc solve` for 25 .. 200 bodies at N = 10 and 50, in both transcriptions
-# (`[solver] transcription = "reduced"` and `"redundant"`). Peak RSS from GNU time (%M);
-# a solve that exceeds TIMEOUT seconds (default 120) is reported as such.
+# one-start `dmocc solve` for 25 .. 200 bodies at N = 10 and 50, in the transcriptions
+# TRANSCRIPTIONS names (`[solver] transcription = "reduced"`, `"redundant"`,
+# `"multipliers"`). Peak RSS from GNU time (%M); a solve that exceeds TIMEOUT seconds
+# (default 120) is reported as such. With `multipliers` among them, the multiplier NLP's
+# size and build cost come first (Ipopt's own counts, max_iter = 0 and no multiplier
+# estimate, so no factorisation).
 # Run after `cargo build --release`:
 #   bash benches/scale/run.sh                # the whole grid
 #   BODIES="25 50" NS="10" TRANSCRIPTIONS=reduced bash benches/scale/run.sh
@@ -30,6 +33,19 @@ for n in $ns; do
         echo "| check | (reduced NLP) | $nb | $n | $wall | $((kb / 1024)) | $res |"
     done
 done
+case " $transcriptions " in *" multipliers "*)
+    for n in $ns; do
+        for nb in $bodies; do
+            scenario "$nb" "$n" multipliers | sed 's/^max_iter = 3000$/max_iter = 0\nprint_level = 5/; s/^\[solver\]$/[solver.options]\nconstr_mult_init_max = 0.0\n\n[solver]/' > "$tmp/c.toml"
+            rm -rf "$tmp/o"
+            /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" solve "$tmp/c.toml" --out "$tmp/o" > "$tmp/out" 2>&1 || true
+            read -r wall kb < <(tail -n 1 "$tmp/t") || { wall="?"; kb=0; }
+            count() { grep -m1 "$1" "$tmp/out" | grep -o '[0-9]*$' || echo "?"; }
+            res="$(count 'Total number of variables') variables, $(count 'Total number of equality') + $(count 'Total number of inequality') constraints, $(count 'nonzeros in equality') + $(count 'nonzeros in inequality') Jacobian nonzeros, $(count 'nonzeros in Lagrangian') Hessian"
+            echo "| build | (multiplier NLP) | $nb | $n | $wall | $((kb / 1024)) | $res |"
+        done
+    done
+;; esac
 for tr in $transcriptions; do
     for n in $ns; do
         for nb in $bodies; do

@@ -288,7 +288,8 @@ pub fn problem_error(s: &Scenario, message: &str) -> String {
     } else if message.starts_with("the multiplier transcription") {
         Some((
             "solver.transcription".to_string(),
-            "use transcription = \"reduced\", or a problem the multiplier one supports (docs/scale.md)",
+            "use transcription = \"reduced\", or a problem the multiplier one supports (docs/scale.md)"
+                .to_string(),
         ))
     } else {
         scale_source(s, message)
