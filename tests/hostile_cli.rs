@@ -316,3 +316,31 @@ fn a_linear_solver_given_twice_is_a_conflict() {
         err(&o)
     );
 }
+
+#[test]
+fn a_closed_stdout_and_stderr_lose_the_text_not_the_run() {
+    // `dmocc solve ... 2>&1 | head -0`: both streams are a pipe whose reader has gone.
+    // Before, the first eprintln! panicked (exit 101) after the solve.
+    let dir = fresh("closed_pipes");
+    let scenario = format!("{}/scenarios/two_link_arm.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = dir.join("out");
+    for command in ["solve", "compare"] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dmocc"))
+            .args([command, scenario.as_str(), "--starts", "1", "--out"])
+            .arg(out.join(command))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        drop(child.stderr.take());
+        let status = child.wait().unwrap();
+        let written = files_below(&out.join(command));
+        println!("{command}: {status}, {} files", written.len());
+        assert_eq!(status.code(), Some(0), "{command}");
+        assert!(
+            written.iter().any(|p| p.ends_with("solution.json")),
+            "{command}: {written:?}"
+        );
+    }
+}

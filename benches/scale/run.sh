@@ -10,6 +10,7 @@
 # Run after `cargo build --release`:
 #   bash benches/scale/run.sh                # the whole grid
 #   BODIES="25 50" NS="10" TRANSCRIPTIONS=reduced bash benches/scale/run.sh
+#   SOLVES=0 NS=50 TRANSCRIPTIONS=multipliers bash benches/scale/run.sh   # sizes only
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 bin="$here/../../target/release/dmocc"
@@ -19,6 +20,7 @@ bodies=${BODIES:-25 50 100 200}
 ns=${NS:-10 50}
 transcriptions=${TRANSCRIPTIONS:-reduced redundant}
 limit=${TIMEOUT:-120}
+solves=${SOLVES:-1} # 0: the check and build rows only
 scenario() { # bodies N transcription
     python3 "$here/chain.py" "$1" "$2" | sed "s/^starts = 1$/starts = 1\ntranscription = \"$3\"/"
 }
@@ -46,6 +48,7 @@ case " $transcriptions " in *" multipliers "*)
         done
     done
 ;; esac
+[ "$solves" = 0 ] && transcriptions=""
 for tr in $transcriptions; do
     for n in $ns; do
         for nb in $bodies; do

@@ -30,7 +30,7 @@ pub fn run(a: CheckArgs) -> u8 {
     let s = match load(&a.scenario, None, &overrides) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::INPUT;
         }
     };
@@ -125,11 +125,11 @@ pub fn run(a: CheckArgs) -> u8 {
                 );
                 if dist > reach * (1.0 + 1e-12) {
                     let (d, r) = dmocc::scenario::convert::distinct_digits(dist, reach);
-                    eprintln!("error: {}: field `target.position`: lies {d} m from the base joint `{base_joint}`, farther than the chain can reach: at most {r} m (fix: move the target within reach)", s.file);
+                    say_err!("error: {}: field `target.position`: lies {d} m from the base joint `{base_joint}`, farther than the chain can reach: at most {r} m (fix: move the target within reach)", s.file);
                     return exit::INPUT;
                 }
                 if !r.reachable {
-                    eprintln!("error: {}: field `target.position`: cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (the chain's reach is {reach:.6} m) (fix: move the target, or widen the joints' `bounds_deg`)", s.file, r.distance);
+                    say_err!("error: {}: field `target.position`: cannot be reached within the joint bounds: inverse kinematics gets no closer than {:.3e} m (the chain's reach is {reach:.6} m) (fix: move the target, or widen the joints' `bounds_deg`)", s.file, r.distance);
                     return exit::INPUT;
                 }
             } else if let Target::Points(list) = &p.target {
@@ -150,7 +150,7 @@ pub fn run(a: CheckArgs) -> u8 {
                     r.distance
                 );
                 if !r.reachable {
-                    eprintln!("error: {}: field `targets`: cannot be reached together within the joint bounds: inverse kinematics gets no closer than {:.3e} m (fix: move the targets, or widen the joints' `bounds_deg`)", s.file, r.distance);
+                    say_err!("error: {}: field `targets`: cannot be reached together within the joint bounds: inverse kinematics gets no closer than {:.3e} m (fix: move the targets, or widen the joints' `bounds_deg`)", s.file, r.distance);
                     return exit::INPUT;
                 }
             } else {
@@ -167,7 +167,7 @@ pub fn run(a: CheckArgs) -> u8 {
             exit::SUCCESS
         }
         Err(e) => {
-            eprintln!(
+            say_err!(
                 "error: {}",
                 super::output::problem_error(&s, &e.to_string())
             );

@@ -54,14 +54,14 @@ pub(super) fn compared_criterion_arg(s: &str) -> Result<String, String> {
 pub fn run(a: CompareArgs) -> u8 {
     if let Some(tol) = a.refine {
         if !(tol.is_finite() && tol > 0.0) {
-            eprintln!("error: --refine {tol}: give a positive relative change, e.g. 1e-3");
+            say_err!("error: --refine {tol}: give a positive relative change, e.g. 1e-3");
             return exit::USAGE;
         }
     }
     let base = match load(&a.scenario, None, &a.overrides) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::INPUT;
         }
     };
@@ -71,7 +71,7 @@ pub fn run(a: CompareArgs) -> u8 {
             .enumerate()
             .find_map(|(i, c)| list[..i].contains(c).then_some(c))
         {
-            eprintln!("error: --criteria names {twice} twice: give each criterion once");
+            say_err!("error: --criteria names {twice} twice: give each criterion once");
             return exit::USAGE;
         }
     }
@@ -92,7 +92,7 @@ pub fn run(a: CompareArgs) -> u8 {
         .flatten()
         .find(|c| muscle_names.contains(&c.as_str()))
     {
-        eprintln!(
+        say_err!(
             "error: --criteria {m}: a muscle criterion, and {} has no [muscles] table; use one of {}",
             a.scenario.display(),
             dmocc::ocp::criteria::CRITERION_NAMES.join(", ")
@@ -130,7 +130,7 @@ pub fn run(a: CompareArgs) -> u8 {
         }
     };
     for (c, why) in &skipped {
-        eprintln!("note: criterion {c} left out: {why}");
+        say_err!("note: criterion {c} left out: {why}");
     }
     let mut scenarios = Vec::new();
     for name in &names {
@@ -138,7 +138,7 @@ pub fn run(a: CompareArgs) -> u8 {
         match with_criterion(&base, name) {
             Ok(c) => s.problem.criterion = c,
             Err(e) => {
-                eprintln!("error: {e}");
+                say_err!("error: {e}");
                 return exit::INPUT;
             }
         }
@@ -217,7 +217,7 @@ fn record(
     let (sol, stopped_early) = match result {
         Ok(r) => r,
         Err((code, message)) => {
-            eprintln!("error: {name}: {message}");
+            say_err!("error: {name}: {message}");
             *worst = (*worst).max(code);
             return;
         }
@@ -240,12 +240,12 @@ fn record(
             if levels.is_some() {
                 f.refinement = levels;
                 if let Err(e) = f.write(&dir.join("solution.json")) {
-                    eprintln!("error: {e}");
+                    say_err!("error: {e}");
                     *worst = (*worst).max(exit::OTHER);
                 }
             }
             if let Err(e) = note_early_stop(&dir, &mut f, stopped_early.as_ref()) {
-                eprintln!("error: {e}");
+                say_err!("error: {e}");
                 *worst = (*worst).max(exit::OTHER);
             }
             say!(
@@ -268,12 +268,12 @@ fn record(
             files.push(f);
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             *worst = (*worst).max(exit::OTHER);
         }
     }
     if let Some(e) = &sol.error {
-        eprintln!("error: {name}: evaluation failed: {e}; wrote the last point evaluated");
+        say_err!("error: {name}: evaluation failed: {e}; wrote the last point evaluated");
     }
     let code = if sol.starts.interrupted {
         exit::INTERRUPTED
@@ -303,7 +303,7 @@ fn finish_comparison(
         parameters.push((format!("criterion {c} left out"), why.clone()));
     }
     if files.is_empty() {
-        eprintln!("error: no solution to report on");
+        say_err!("error: no solution to report on");
         return worst.max(exit::OTHER);
     }
     match dmocc::report::write_comparison(
@@ -320,14 +320,14 @@ fn finish_comparison(
                 dir.display()
             );
             for (figure, why) in &written.omitted {
-                eprintln!("note: {figure} left out: {why}");
+                say_err!("note: {figure} left out: {why}");
             }
             if worst == exit::SUCCESS && !(written.omitted.is_empty() && skipped.is_empty()) {
                 worst = exit::REPORT_INCOMPLETE;
             }
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             worst = worst.max(exit::OTHER);
         }
     }

@@ -268,7 +268,7 @@ fn advance(group: &Group, st: &mut State) -> bool {
                 st.closed = true;
             }
             StartOutcome::Died(why) => {
-                eprintln!(
+                say_err!(
                     "warning: {}: start {} failed: {why}",
                     group.label,
                     st.multi.tried() + 1
@@ -437,7 +437,7 @@ impl Live {
     fn draw(&self, states: &[State], running: usize) {
         if self.on {
             let done: usize = states.iter().map(|s| s.multi.tried()).sum();
-            eprint!(
+            say_err_part!(
                 "\rstarts: {done} of up to {} done, {running} running  {:.1} s\x1b[K",
                 self.total,
                 self.start.elapsed().as_secs_f64()
@@ -448,7 +448,7 @@ impl Live {
 
     fn clear(&self) {
         if self.on {
-            eprint!("\r\x1b[K");
+            say_err_part!("\r\x1b[K");
             let _ = std::io::stderr().flush();
         }
     }

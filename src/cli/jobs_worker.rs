@@ -243,7 +243,7 @@ pub fn run(a: WorkerArgs) -> u8 {
     let line = match serde_json::to_string(&result) {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("error: cannot encode the result: {e}");
+            say_err!("error: cannot encode the result: {e}");
             return exit::OTHER;
         }
     };

@@ -12,6 +12,27 @@ macro_rules! say {
     }};
 }
 
+/// eprintln! that ignores a closed stderr (`dmocc solve ... 2>&1 | head`): the run goes on
+/// and writes its files, only the text is lost.
+macro_rules! say_err {
+    () => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr());
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// eprint! that ignores a closed stderr (the progress lines).
+macro_rules! say_err_part {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod check;
 mod compare;
 mod jobs;

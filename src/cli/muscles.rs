@@ -143,7 +143,7 @@ fn summary(label: &str, sol: &MuscleSolution) {
         dmocc::report::quality_summary::quality_line(&sol.solution.quality)
     );
     for w in &sol.solution.quality.warnings {
-        eprintln!("warning: {label}: {w}");
+        say_err!("warning: {label}: {w}");
     }
 }
 
@@ -185,7 +185,7 @@ pub fn solve(
             status_code(sol.solution.status)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             exit::EVALUATION
         }
     }
@@ -283,7 +283,7 @@ pub fn compare(
         match with_criterion(s, name) {
             Ok(c) => t.problem.criterion = c,
             Err(e) => {
-                eprintln!("error: {e}");
+                say_err!("error: {e}");
                 return (files, exit::INPUT);
             }
         }
@@ -307,7 +307,7 @@ pub fn compare(
                 files.push(f);
             }
             Err(e) => {
-                eprintln!("error: {name}: {e}");
+                say_err!("error: {name}: {e}");
                 worst = worst.max(exit::EVALUATION);
             }
         }
@@ -324,7 +324,7 @@ pub fn compare(
                 files.push(f);
             }
             Err(e) => {
-                eprintln!("error: {name}: {e}");
+                say_err!("error: {name}: {e}");
                 worst = worst.max(exit::EVALUATION);
             }
         }
@@ -364,7 +364,7 @@ pub fn write_figure_files(
                 })?;
                 paths.push(path);
             }
-            Err(e) => eprintln!("warning: {stem}: no PNG: {e}"),
+            Err(e) => say_err!("warning: {stem}: no PNG: {e}"),
         }
     }
     Ok((figures, paths))
@@ -375,7 +375,7 @@ pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
     let figures = match write_figure_files(dir, files) {
         Ok((f, _)) => f,
         Err((code, e)) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return code;
         }
     };
@@ -388,11 +388,11 @@ pub fn write_figures(dir: &Path, files: &[SolutionFile]) -> u8 {
         Ok(html) if html.contains("</body>") => {
             let html = html.replacen("</body>", &format!("{section}</body>"), 1);
             if let Err(e) = std::fs::write(&report, html) {
-                eprintln!("error: {}: cannot write: {e}", report.display());
+                say_err!("error: {}: cannot write: {e}", report.display());
                 return exit::OTHER;
             }
         }
-        _ => eprintln!(
+        _ => say_err!(
             "warning: {}: no report to add the muscle figures to",
             report.display()
         ),

@@ -22,7 +22,7 @@ pub fn run(a: PlotArgs) -> u8 {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
         {
-            eprintln!(
+            say_err!(
                 "error: {}: plot draws solution files (solution.json, as solve, compare and sweep write them), not a CSV table such as simulate's trajectory.csv",
                 path.display()
             );
@@ -31,7 +31,7 @@ pub fn run(a: PlotArgs) -> u8 {
         match SolutionFile::read(path) {
             Ok(f) => files.push(f),
             Err(e) => {
-                eprintln!("error: {e}");
+                say_err!("error: {e}");
                 return exit::INPUT;
             }
         }
@@ -52,7 +52,7 @@ pub fn run(a: PlotArgs) -> u8 {
             match super::muscles::write_figure_files(&a.out, &drawn) {
                 Ok((_, paths)) => written.paths.extend(paths),
                 Err((code, e)) => {
-                    eprintln!("error: {e}");
+                    say_err!("error: {e}");
                     return code;
                 }
             }
@@ -64,7 +64,7 @@ pub fn run(a: PlotArgs) -> u8 {
                 say!("wrote {}", p.display());
             }
             for (figure, why) in &written.omitted {
-                eprintln!("note: {figure} left out: {why}");
+                say_err!("note: {figure} left out: {why}");
             }
             if written.omitted.is_empty() {
                 exit::SUCCESS
@@ -73,7 +73,7 @@ pub fn run(a: PlotArgs) -> u8 {
             }
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             // A solution that cannot be drawn is bad input; a folder or file that cannot
             // be written is another failure.
             match e {

@@ -24,7 +24,7 @@ pub fn install_interrupt_handler() {
                 }
                 return;
             }
-            eprintln!("\ninterrupted: stopping Ipopt at its next iteration (Ctrl-C again to quit)");
+            say_err!("\ninterrupted: stopping Ipopt at its next iteration (Ctrl-C again to quit)");
         });
     });
 }
@@ -83,7 +83,7 @@ impl Progress {
     /// Shows one iteration; returns false when the solve should stop (Ctrl-C).
     pub fn update(&mut self, start: usize, r: &IterationRecord) -> bool {
         if self.live {
-            eprint!(
+            say_err_part!(
                 "\r{:<22} start {:>2}  iter {:>4}  objective {:>13.6e}  inf_pr {:>8.1e}  inf_du {:>8.1e}{}\x1b[K",
                 self.label,
                 start + 1,
@@ -101,7 +101,7 @@ impl Progress {
     /// Ends the live line.
     pub fn finish(&mut self) {
         if self.live {
-            eprint!("\r\x1b[K");
+            say_err_part!("\r\x1b[K");
             let _ = std::io::stderr().flush();
         }
     }

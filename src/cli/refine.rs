@@ -19,7 +19,7 @@ pub fn refine_solution(
     quiet: bool,
 ) -> Result<Refined, u8> {
     if !(rel_tol.is_finite() && rel_tol > 0.0) {
-        eprintln!("error: --refine {rel_tol}: give a positive relative change, e.g. 1e-3");
+        say_err!("error: --refine {rel_tol}: give a positive relative change, e.g. 1e-3");
         return Err(exit::USAGE);
     }
     let options = RefineOptions {
@@ -34,7 +34,7 @@ pub fn refine_solution(
     let r = match r {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: {}: refinement: {e}", s.file);
+            say_err!("error: {}: refinement: {e}", s.file);
             return Err(exit::EVALUATION);
         }
     };
@@ -50,7 +50,7 @@ pub fn refine_solution(
         );
     }
     if !r.converged {
-        eprintln!(
+        say_err!(
             "warning: {name}: refinement stopped before the objective settled (finest N = {})",
             r.problem.intervals
         );

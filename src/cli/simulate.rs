@@ -133,13 +133,13 @@ pub fn run(a: SimulateArgs) -> u8 {
     let mut s = match load(&a.scenario, None, &quiet) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::INPUT;
         }
     };
     let redundant = s.options.transcription == dmocc::ocp::solve::TranscriptionKind::Redundant;
     if redundant && a.torques.extension().is_some_and(|e| e == "json") {
-        eprintln!(
+        say_err!(
             "error: {}: [solver] transcription = \"redundant\": its solutions' controls act on the bodies (P B tau on the directors), not as the joint torques that simulate replays; the solution's own replay is its quality section (quality.replay), or solve with transcription = \"reduced\" to replay joint torques",
             a.scenario.display()
         );
@@ -149,7 +149,7 @@ pub fn run(a: SimulateArgs) -> u8 {
     let Torques { tau, reference } = match read_torques(&a.torques, d) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::INPUT;
         }
     };
@@ -158,7 +158,7 @@ pub fn run(a: SimulateArgs) -> u8 {
     let dt = s.problem.dt();
     if let Some((_, file_dt)) = &reference {
         if (file_dt - dt).abs() > 1e-9 * dt {
-            eprintln!(
+            say_err!(
                 "error: {}: field `dt`: the solution's time step is {file_dt} s, but the scenario {} gives T / N = {} / {} = {dt} s (fix: simulate with the scenario the solution was solved for, or set its time.duration to {})",
                 a.torques.display(),
                 s.file,
@@ -191,13 +191,13 @@ pub fn run(a: SimulateArgs) -> u8 {
         Err(e) => match failed_step(&e).and_then(|k| run(&tau[..k]).ok().map(|t| (t, k))) {
             Some((t, k)) => (t, k, Some(e)),
             None => {
-                eprintln!("error: {}: {e}", a.torques.display());
+                say_err!("error: {}: {e}", a.torques.display());
                 return exit::OTHER;
             }
         },
     };
     if steps == 0 {
-        eprintln!(
+        say_err!(
             "error: {}: {}; it failed at the first step, nothing written",
             a.torques.display(),
             failure.map(|e| e.to_string()).unwrap_or_default()
@@ -213,11 +213,11 @@ pub fn run(a: SimulateArgs) -> u8 {
         .out
         .unwrap_or_else(|| super::default_out(&s.name).join("simulation"));
     if let Err(e) = std::fs::create_dir_all(&dir) {
-        eprintln!("error: {}: cannot create: {e}", dir.display());
+        say_err!("error: {}: cannot create: {e}", dir.display());
         return exit::OTHER;
     }
     if let Err(e) = write_trajectory_csv(&dir.join("trajectory.csv"), &s, &it) {
-        eprintln!("error: {e}");
+        say_err!("error: {e}");
         return exit::OTHER;
     }
     let status = match &failure {
@@ -228,11 +228,11 @@ pub fn run(a: SimulateArgs) -> u8 {
         None => format!("completed: {} steps of dt = {dt} s\n", tau.len()),
     };
     if let Err(e) = write_atomically(&dir.join("status.txt"), status.as_bytes()) {
-        eprintln!("error: {e}");
+        say_err!("error: {e}");
         return exit::OTHER;
     }
     if let Some(e) = failure {
-        eprintln!(
+        say_err!(
             "error: {}: {e}; wrote the {steps} steps before it to {}/trajectory.csv (status in status.txt)",
             a.torques.display(),
             dir.display()

@@ -81,14 +81,14 @@ pub fn run(a: SolveArgs) -> u8 {
     let s = match load(&a.scenario, torque_criterion, &a.overrides) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::INPUT;
         }
     };
     match (&s.muscles, muscle_criterion) {
         (Some(p), _) if torque_criterion.is_none() => {
             if let Some(flag) = unsupported_on_muscles(&a) {
-                eprintln!(
+                say_err!(
                     "error: {flag} is not supported on a muscle-driven scenario ({}); leave it out",
                     a.scenario.display()
                 );
@@ -103,7 +103,7 @@ pub fn run(a: SolveArgs) -> u8 {
             );
         }
         (None, Some(m)) => {
-            eprintln!(
+            say_err!(
                 "error: --criterion {m}: a muscle criterion, and {} has no [muscles] table",
                 a.scenario.display()
             );
@@ -116,7 +116,7 @@ pub fn run(a: SolveArgs) -> u8 {
         Some(p) => match warm_start(&s, p) {
             Ok(it) => Some(it),
             Err(e) => {
-                eprintln!("error: {e}");
+                say_err!("error: {e}");
                 return exit::INPUT;
             }
         },
@@ -132,7 +132,7 @@ pub fn run(a: SolveArgs) -> u8 {
             .clone()
             .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
         if let Err((code, e)) = write_guess(&dir, &s, guess) {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return code;
         }
     }
@@ -141,7 +141,7 @@ pub fn run(a: SolveArgs) -> u8 {
             .clone()
             .unwrap_or_else(|| dmocc::ocp::initial_guess::default_guess(&s.problem));
         if let Err((code, e)) = super::peer_nlp::write_nlp(&dir, &s, &guess) {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return code;
         }
     }
@@ -152,13 +152,13 @@ pub fn run(a: SolveArgs) -> u8 {
     let (sol, stopped_early) = match solve_starts(&a, &s, start.as_ref(), &name) {
         Ok(r) => r,
         Err((code, message)) => {
-            eprintln!("error: {message}");
+            say_err!("error: {message}");
             return code;
         }
     };
     if a.write_timings {
         if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol) {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return code;
         }
     }
@@ -179,19 +179,19 @@ pub fn run(a: SolveArgs) -> u8 {
             if levels.is_some() {
                 f.refinement = levels;
                 if let Err(e) = f.write(&dir.join("solution.json")) {
-                    eprintln!("error: {e}");
+                    say_err!("error: {e}");
                     return exit::OTHER;
                 }
             }
             f
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            say_err!("error: {e}");
             return exit::OTHER;
         }
     };
     if let Err(e) = super::jobs::note_early_stop(&dir, &mut file, stopped_early.as_ref()) {
-        eprintln!("error: {e}");
+        say_err!("error: {e}");
         return exit::OTHER;
     }
     say!(
@@ -224,17 +224,17 @@ pub fn run(a: SolveArgs) -> u8 {
         dmocc::report::quality_summary::quality_line(&sol.quality)
     );
     for w in &sol.quality.warnings {
-        eprintln!("warning: {name}: {w}");
+        say_err!("warning: {name}: {w}");
     }
     say!("  wrote {}/solution.json and trajectory.csv", dir.display());
     if let Some(e) = &sol.error {
-        eprintln!(
+        say_err!(
             "error: {}: evaluation failed: {e}; wrote the last point evaluated",
             s.file
         );
     }
     if sol.starts.interrupted {
-        eprintln!(
+        say_err!(
             "interrupted after {} of the starts; wrote the best solution found",
             sol.starts.tried
         );

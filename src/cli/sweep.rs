@@ -534,7 +534,7 @@ impl Bar {
         }
         let width = 30;
         let filled = (done * width).checked_div(total).unwrap_or(width);
-        eprint!(
+        say_err_part!(
             "\r[{}{}] {done}/{total} points  {failed} failed  {running} running  {:.1} s\x1b[K",
             "#".repeat(filled),
             "-".repeat(width - filled),
@@ -545,7 +545,7 @@ impl Bar {
 
     fn clear(&self) {
         if self.live {
-            eprint!("\r\x1b[K");
+            say_err_part!("\r\x1b[K");
             let _ = std::io::stderr().flush();
         }
     }
@@ -666,7 +666,7 @@ pub fn run(a: SweepArgs) -> u8 {
     match sweep(a) {
         Ok(code) => code,
         Err((code, msg)) => {
-            eprintln!("error: {msg}");
+            say_err!("error: {msg}");
             code
         }
     }
@@ -861,7 +861,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
                 }
                 Err(m) => {
                     bar.clear();
-                    eprintln!("error: point {}: {m}", p.index);
+                    say_err!("error: point {}: {m}", p.index);
                     rows[i] = Row {
                         status: "failed_to_start".into(),
                         code: Some(exit::OTHER),
@@ -934,7 +934,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
                 if row.resolved.is_empty() { "-" } else { row.resolved.as_str() }
             );
             if code != exit::SUCCESS && row.status == "no_solution" {
-                eprintln!(
+                say_err!(
                     "  point {}: see {}",
                     p.index,
                     p.dir.join("solve.log").display()
@@ -943,7 +943,7 @@ fn sweep(a: SweepArgs) -> Result<u8, (u8, String)> {
             codes.push(code);
             rows[job.slot] = row;
             if let Err(m) = write_summary(&summary, &grid, &rows) {
-                eprintln!("error: {m}");
+                say_err!("error: {m}");
             }
         }
     }
