@@ -235,7 +235,40 @@ fn problems_the_multiplier_transcription_cannot_take_are_refused_with_the_reason
     wide.joint_bounds[0] = (-4.0, 4.0);
     let why = refused(&wide);
     assert!(
-        why.contains("joint `shoulder`") && why.contains("(-pi, pi)"),
+        why.contains("joint `shoulder`") && why.contains("inside (-180, 180)"),
         "{why}"
     );
+}
+
+#[test]
+fn a_scenario_asking_for_what_the_multiplier_transcription_lacks_is_refused_at_its_field() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("multiplier_scenarios");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenarios = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let with_multipliers = |name: &str| {
+        let text = std::fs::read_to_string(scenarios.join(name)).unwrap();
+        let text = text.replacen(
+            "[solver]\n",
+            "[solver]\ntranscription = \"multipliers\"\n",
+            1,
+        );
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        dmocc::scenario::load(&path)
+    };
+    // The finger (revolute joints, a point target) is taken.
+    let finger = with_multipliers("index_finger.toml").unwrap();
+    assert_eq!(finger.options.transcription, TranscriptionKind::Multipliers);
+    for (name, reason) in [
+        ("index_finger_universal.toml", "joint `mcp` is universal"),
+        ("double_pendulum.toml", "point targets or none"),
+        ("index_finger_muscles.toml", "torque-driven problems only"),
+    ] {
+        let e = with_multipliers(name).err().expect(name).to_string();
+        assert!(
+            e.contains("field `solver.transcription`") && e.contains(reason),
+            "{name}: {e}"
+        );
+        println!("{e}");
+    }
 }

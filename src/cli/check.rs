@@ -100,6 +100,21 @@ pub fn run(a: CheckArgs) -> u8 {
         }
     }
     let guess = default_guess(p);
+    if s.options.transcription == dmocc::ocp::solve::TranscriptionKind::Multipliers {
+        match dmocc::ocp::multipliers::MultiplierTranscription::new(p.clone(), &guess) {
+            Ok(nlp) => say!(
+                "multiplier NLP (the one solved): {} variables, {} constraints, {} Jacobian nonzeros, {} Hessian nonzeros (lower triangle)",
+                nlp.num_variables(),
+                nlp.num_constraints(),
+                nlp.jacobian_structure().len(),
+                nlp.hessian_structure().len()
+            ),
+            Err(e) => {
+                say_err!("error: {}", super::output::problem_error(&s, &e.to_string()));
+                return exit::INPUT;
+            }
+        }
+    }
     match Transcription::new(p.clone(), &guess) {
         Ok(nlp) => {
             say!(

@@ -883,6 +883,20 @@ pub fn convert(spec: ScenarioFile, file: &str) -> Result<Scenario, ScenarioError
         }
     }
     let muscles = super::muscles::convert_muscles(file, &spec, &problem, &dof_names)?;
+    if options.transcription == crate::ocp::solve::TranscriptionKind::Multipliers {
+        let why = if muscles.is_some() {
+            Some("the multiplier transcription takes torque-driven problems only".to_string())
+        } else {
+            crate::ocp::multipliers::refusal(&problem)
+        };
+        if let Some(why) = why {
+            return Err(ctx.err(
+                "solver.transcription",
+                why,
+                "use transcription = \"reduced\" (the multiplier one serves revolute, universal and fixed joints, point targets, revolute bounds and the criteria of the torques; docs/scale.md)",
+            ));
+        }
+    }
     let mut scenario = Scenario {
         muscles,
         name: spec.name.clone().unwrap_or_else(|| {

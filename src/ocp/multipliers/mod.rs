@@ -113,21 +113,6 @@ pub fn refusal(problem: &OptimalControlProblem) -> Option<String> {
             ));
         }
     }
-    if !problem.path_constraints.is_empty() || !problem.custom_constraints.is_empty() {
-        return why("takes no path or custom constraints (use the reduced one)");
-    }
-    if problem.system.springs().is_some() {
-        return why("has no joint springs or dampers (use the reduced one)");
-    }
-    if problem.initial.free {
-        return why("needs a fixed u_0 (use the reduced one)");
-    }
-    if matches!(
-        problem.target,
-        Target::Configuration(_) | Target::Orientation { .. }
-    ) {
-        return why("takes point targets or none (use the reduced one)");
-    }
     for (j, joint) in problem.system.joints().iter().enumerate() {
         let off = problem.system.dof_offset(j);
         let bounds = &problem.joint_bounds[off..off + joint.kind.dofs()];
@@ -138,8 +123,10 @@ pub fn refusal(problem: &OptimalControlProblem) -> Option<String> {
                 let bounded = lo.is_finite() || hi.is_finite();
                 if (bounded || problem.max_step.is_some()) && !inside {
                     return why(&format!(
-                        "reads joint angles back from the directors in (-pi, pi] (for bounds and per-step bounds): joint `{}` has bounds [{lo}, {hi}] rad; give bounds inside (-pi, pi), or set [time] max_step_deg = \"off\" for an unbounded joint",
-                        joint.name
+                        "reads joint angles back from the directors in (-180, 180] deg (for bounds and per-step bounds): joint `{}` has bounds [{}, {}] deg; give bounds inside (-180, 180), or set [time] max_step_deg = \"off\" for an unbounded joint",
+                        joint.name,
+                        lo.to_degrees(),
+                        hi.to_degrees()
                     ));
                 }
             }
@@ -161,6 +148,21 @@ pub fn refusal(problem: &OptimalControlProblem) -> Option<String> {
                 ))
             }
         }
+    }
+    if !problem.path_constraints.is_empty() || !problem.custom_constraints.is_empty() {
+        return why("takes no path or custom constraints (use the reduced one)");
+    }
+    if problem.system.springs().is_some() {
+        return why("has no joint springs or dampers (use the reduced one)");
+    }
+    if problem.initial.free {
+        return why("needs a fixed u_0 (use the reduced one)");
+    }
+    if matches!(
+        problem.target,
+        Target::Configuration(_) | Target::Orientation { .. }
+    ) {
+        return why("takes point targets or none (use the reduced one)");
     }
     None
 }
