@@ -264,7 +264,10 @@ fn a_scenario_asking_for_what_the_multiplier_transcription_lacks_is_refused_at_i
         ("double_pendulum.toml", "point targets or none"),
         ("index_finger_muscles.toml", "torque-driven problems only"),
     ] {
-        let e = with_multipliers(name).err().expect(name).to_string();
+        let Err(e) = with_multipliers(name) else {
+            panic!("{name}: accepted");
+        };
+        let e = e.to_string();
         assert!(
             e.contains("field `solver.transcription`") && e.contains(reason),
             "{name}: {e}"
