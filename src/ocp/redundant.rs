@@ -31,7 +31,7 @@ use super::iterate::{momentum_term, Iterate};
 use super::null_space_derivatives::NullSpaceDerivatives;
 use super::problem::{OptimalControlProblem, ProblemError, Target};
 use super::rotation_steps::{self, RotationStepRow};
-use super::variables::{GradientSink, HessianSink, Var};
+use super::variables::{HessianSink, IndexedGradient, Var};
 use crate::ipopt::{Problem, Scaling};
 use crate::mechanics::constraints::orthogonal_pair;
 use crate::mechanics::kinematics::body_direction;
@@ -116,6 +116,46 @@ pub(crate) fn revolute_angle<T: Real>(system: &MultibodySystem, q: &[T], j: usiz
     let c = joint.child;
     let child_b1 = body_direction(q, c, &system.bodies()[c].director_direction(&b1));
     parent(&b2).dot(&child_b1).atan2(parent(&b1).dot(&child_b1))
+}
+
+/// The second derivatives d^2 theta_j / dq_a dq_b of revolute joint `j`'s angle at `qh`
+/// (hyper-dual numbers holding q) over every pair a >= b (by position) of `coords`, handed
+/// to `f(a, b, value)`; `qh` comes back with zero dual parts.
+pub(crate) fn revolute_angle_hessian(
+    system: &MultibodySystem,
+    qh: &mut [HyperDual64],
+    j: usize,
+    coords: &[usize],
+    f: &mut dyn FnMut(usize, usize, f64),
+) {
+    for (ia, &a) in coords.iter().enumerate() {
+        for &b in &coords[..=ia] {
+            qh[a].eps1 = 1.0;
+            qh[b].eps2 = 1.0;
+            let v = revolute_angle(system, qh, j).eps1eps2;
+            qh[a].eps1 = 0.0;
+            qh[b].eps2 = 0.0;
+            f(a, b, v);
+        }
+    }
+}
+
+/// x_L, x_U: the torque bounds on every tau_n (`index(n, i)` its variable), no bound
+/// elsewhere.
+pub(crate) fn torque_variable_bounds(
+    problem: &OptimalControlProblem,
+    index: impl Fn(usize, usize) -> usize,
+    x_l: &mut [f64],
+    x_u: &mut [f64],
+) {
+    x_l.fill(f64::NEG_INFINITY);
+    x_u.fill(f64::INFINITY);
+    for k in 0..problem.intervals {
+        for (i, &(lo, hi)) in problem.torque_bounds.iter().enumerate() {
+            x_l[index(k, i)] = lo;
+            x_u[index(k, i)] = hi;
+        }
+    }
 }
 
 impl RedundantTranscription {
@@ -656,16 +696,9 @@ impl RedundantTranscription {
             coords.sort_unstable();
             let q = it.nodes[ar.node].q.as_slice();
             let mut qh: Vec<HyperDual64> = q.iter().map(|&v| HyperDual64::from(v)).collect();
-            for (ia, &a) in coords.iter().enumerate() {
-                for &b in &coords[..=ia] {
-                    qh[a].eps1 = 1.0;
-                    qh[b].eps2 = 1.0;
-                    let v = revolute_angle(system, &qh, ar.joint).eps1eps2;
-                    qh[a].eps1 = 0.0;
-                    qh[b].eps2 = 0.0;
-                    sink.add(self.q_index(ar.node, a), self.q_index(ar.node, b), l * v);
-                }
-            }
+            revolute_angle_hessian(system, &mut qh, ar.joint, &coords, &mut |a, b, v| {
+                sink.add(self.q_index(ar.node, a), self.q_index(ar.node, b), l * v)
+            });
         }
         // Body-rotation rows: d^2 c / dq_{n,c} dq_{n+1,c} = 1 on the body's directors.
         for rr in self.rotation_rows.iter().filter(|r| r.node >= 1) {
@@ -769,21 +802,6 @@ impl HessianSink for VarSink<'_, '_> {
     }
 }
 
-/// A criterion's [`GradientSink`] over q and tau variables.
-struct VarGradient<'a> {
-    t: &'a RedundantTranscription,
-    values: &'a mut [f64],
-    factor: f64,
-}
-
-impl GradientSink for VarGradient<'_> {
-    fn add(&mut self, var: Var, value: f64) {
-        if let Some(i) = self.t.index(var) {
-            self.values[i] += self.factor * value;
-        }
-    }
-}
-
 impl Problem for RedundantTranscription {
     fn num_variables(&self) -> usize {
         self.problem.intervals * (self.nq + self.d)
@@ -794,14 +812,7 @@ impl Problem for RedundantTranscription {
     }
 
     fn variable_bounds(&self, x_l: &mut [f64], x_u: &mut [f64]) {
-        x_l.fill(f64::NEG_INFINITY);
-        x_u.fill(f64::INFINITY);
-        for k in 0..self.problem.intervals {
-            for (i, &(lo, hi)) in self.problem.torque_bounds.iter().enumerate() {
-                x_l[self.tau_index(k, i)] = lo;
-                x_u[self.tau_index(k, i)] = hi;
-            }
-        }
+        torque_variable_bounds(&self.problem, |k, i| self.tau_index(k, i), x_l, x_u);
     }
 
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
@@ -836,8 +847,8 @@ impl Problem for RedundantTranscription {
         grad.fill(0.0);
         let ctx = self.context();
         for (w, term) in &self.problem.criterion.terms {
-            let mut sink = VarGradient {
-                t: self,
+            let mut sink = IndexedGradient {
+                index: |v| self.index(v),
                 values: grad,
                 factor: *w,
             };

@@ -378,6 +378,26 @@ fn kkt_in<P: ipopt::Problem>(
     super::kkt_check::physical_kkt(&mut s.inner, (f, &r, &d), x, mult)
 }
 
+/// One Ipopt run of `nlp` with the variable factors `d`, and the trajectory it reached
+/// (`start` when it reached none).
+fn run_with_variables<P: ipopt::Problem>(
+    nlp: P,
+    d: Vec<f64>,
+    scales: super::transcription::ScalingFactors,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&IterationRecord) -> bool,
+    start: &Iterate,
+    iterate: impl Fn(&P, &[f64]) -> Iterate,
+) -> Result<(Run, Iterate, super::transcription::ScalingFactors), SolveError> {
+    let mut scaled = ipopt::Scaled::with_variables(nlp, d);
+    let run = run_ipopt(&mut scaled, settings, progress)?;
+    let it = match &run.x {
+        Some(x) => iterate(&scaled.inner, x),
+        None => start.clone(),
+    };
+    Ok((run, it, scales))
+}
+
 /// One Ipopt solve from `start`, with the scales of `start`.
 fn solve_once(
     problem: &OptimalControlProblem,
@@ -395,13 +415,9 @@ fn solve_once(
             let nlp = super::lifted_jerk::LiftedJerk::new(problem.clone(), start)?;
             let scales = nlp.inner().scaling_factors().clone();
             let d = nlp.variable_scaling();
-            let mut scaled = ipopt::Scaled::with_variables(nlp, d);
-            let run = run_ipopt(&mut scaled, settings, progress)?;
-            let it = match &run.x {
-                Some(x) => scaled.inner.iterate(x),
-                None => start.clone(),
-            };
-            (run, it, scales)
+            run_with_variables(nlp, d, scales, settings, progress, start, |n, x| {
+                n.iterate(x)
+            })?
         }
         TranscriptionKind::Reduced => {
             let nlp = Transcription::new(problem.clone(), start)?;
@@ -440,13 +456,9 @@ fn solve_once(
             let nlp = MultiplierTranscription::new(problem.clone(), start)?;
             let scales = nlp.scaling_factors().clone();
             let d = nlp.variable_scaling();
-            let mut scaled = ipopt::Scaled::with_variables(nlp, d);
-            let run = run_ipopt(&mut scaled, settings, progress)?;
-            let it = match &run.x {
-                Some(x) => scaled.inner.iterate(x),
-                None => start.clone(),
-            };
-            (run, it, scales)
+            run_with_variables(nlp, d, scales, settings, progress, start, |n, x| {
+                n.iterate(x)
+            })?
         }
     };
     let (scale_ratio, kkt) = if run.status.is_success() {

@@ -180,3 +180,22 @@ pub fn add_u_block(
         }
     }
 }
+
+/// A [`GradientSink`] into a dense gradient through an index map (None: not a variable):
+/// values\[index(var)\] += factor * value.
+pub(crate) struct IndexedGradient<'a, F: Fn(Var) -> Option<usize>> {
+    /// The NLP index of a variable.
+    pub index: F,
+    /// The gradient.
+    pub values: &'a mut [f64],
+    /// The term's weight.
+    pub factor: f64,
+}
+
+impl<F: Fn(Var) -> Option<usize>> GradientSink for IndexedGradient<'_, F> {
+    fn add(&mut self, var: Var, value: f64) {
+        if let Some(i) = (self.index)(var) {
+            self.values[i] += self.factor * value;
+        }
+    }
+}

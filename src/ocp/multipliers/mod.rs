@@ -36,7 +36,7 @@ mod scaling;
 use super::criteria::Context;
 use super::iterate::{momentum_term, Iterate};
 use super::problem::{OptimalControlProblem, ProblemError, Target};
-use super::variables::{GradientSink, HessianSink, Var};
+use super::variables::{HessianSink, IndexedGradient, Var};
 use crate::ipopt::{Problem, Scaling};
 use crate::mechanics::{BodyPoint, JointKind, ReducedDynamics, ReducedTerm};
 use assembly::Assembly;
@@ -454,21 +454,6 @@ impl HessianSink for CriterionHessian<'_, '_> {
     }
 }
 
-/// A criterion's [`GradientSink`] over the torques.
-struct CriterionGradient<'a> {
-    t: &'a MultiplierTranscription,
-    values: &'a mut [f64],
-    factor: f64,
-}
-
-impl GradientSink for CriterionGradient<'_> {
-    fn add(&mut self, var: Var, value: f64) {
-        if let Some(i) = self.t.index(var) {
-            self.values[i] += self.factor * value;
-        }
-    }
-}
-
 impl Problem for MultiplierTranscription {
     fn num_variables(&self) -> usize {
         self.variable_count
@@ -479,14 +464,12 @@ impl Problem for MultiplierTranscription {
     }
 
     fn variable_bounds(&self, x_l: &mut [f64], x_u: &mut [f64]) {
-        x_l.fill(f64::NEG_INFINITY);
-        x_u.fill(f64::INFINITY);
-        for k in 0..self.problem.intervals {
-            for (i, &(lo, hi)) in self.problem.torque_bounds.iter().enumerate() {
-                x_l[self.tau_index(k, i)] = lo;
-                x_u[self.tau_index(k, i)] = hi;
-            }
-        }
+        super::redundant::torque_variable_bounds(
+            &self.problem,
+            |k, i| self.tau_index(k, i),
+            x_l,
+            x_u,
+        );
     }
 
     fn constraint_bounds(&self, g_l: &mut [f64], g_u: &mut [f64]) {
@@ -521,8 +504,8 @@ impl Problem for MultiplierTranscription {
         grad.fill(0.0);
         let ctx = self.context();
         for (w, term) in &self.problem.criterion.terms {
-            let mut sink = CriterionGradient {
-                t: self,
+            let mut sink = IndexedGradient {
+                index: |v| self.index(v),
                 values: grad,
                 factor: *w,
             };

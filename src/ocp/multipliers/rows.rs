@@ -1,7 +1,7 @@
 //! The constraint rows of the multiplier transcription: values, Jacobian and Hessian
 //! entries, emitted in a fixed order (see [`super::assembly`]).
 use super::{AngleRow, DynamicsRows, MultiplierTranscription};
-use crate::ocp::redundant::revolute_angle;
+use crate::ocp::redundant::{revolute_angle, revolute_angle_hessian};
 use crate::ocp::rotation_steps;
 use num_dual::{Dual64, HyperDual64};
 
@@ -323,17 +323,10 @@ impl MultiplierTranscription {
                         .collect();
                     loaded = node;
                 }
-                for (ia, &a) in coords.iter().enumerate() {
-                    for &b in &coords[..=ia] {
-                        qh[a].eps1 = 1.0;
-                        qh[b].eps2 = 1.0;
-                        let v = revolute_angle(system, &qh, ar.joint).eps1eps2;
-                        qh[a].eps1 = 0.0;
-                        qh[b].eps2 = 0.0;
-                        let (i, j) = (self.q_index(node, a), self.q_index(node, b));
-                        emit(i.max(j), i.min(j), sign * l * v);
-                    }
-                }
+                revolute_angle_hessian(system, &mut qh, ar.joint, &coords, &mut |a, b, v| {
+                    let (i, j) = (self.q_index(node, a), self.q_index(node, b));
+                    emit(i.max(j), i.min(j), sign * l * v);
+                });
             }
         }
     }
