@@ -46,19 +46,50 @@ impl BodyPoint {
 
     /// dx/du = C DF(u) (3 x d).
     pub fn jacobian(&self, node: &NodalKinematics) -> DMatrix<f64> {
-        let d = node.dofs();
+        DMatrix::from_fn(3, node.dofs(), |i, j| self.jacobian_entry(node, i, j))
+    }
+
+    /// Entry (i, j) of dx/du = C DF(u): dx_i/du_j.
+    pub fn jacobian_entry(&self, node: &NodalKinematics, i: usize, j: usize) -> f64 {
         let o = BODY_COORDINATES * self.body;
-        DMatrix::from_fn(3, d, |i, j| {
-            let mut v = node.jacobian[(o + i, j)];
-            for a in 0..3 {
-                v += self.coordinates[a] * node.jacobian[(o + 3 + 3 * a + i, j)];
-            }
-            v
-        })
+        let mut v = node.jacobian[(o + i, j)];
+        for a in 0..3 {
+            v += self.coordinates[a] * node.jacobian[(o + 3 + 3 * a + i, j)];
+        }
+        v
     }
 
     /// d^2 (w . x)/du^2 = D^2F(u)\[C^T w\] (d x d).
     pub fn hessian_contracted(&self, node: &NodalKinematics, w: &Vector3<f64>) -> DMatrix<f64> {
         node.hessian_contracted(&self.transpose_times(node.q.len(), w))
+    }
+
+    /// [`BodyPoint::hessian_contracted`] into `out` (d x d, overwritten), with C^T w in a
+    /// per-thread buffer: allocation-free after the first call on a thread for trees of
+    /// revolute, universal and fixed joints.
+    pub fn hessian_contracted_into(
+        &self,
+        node: &NodalKinematics,
+        w: &Vector3<f64>,
+        out: &mut DMatrix<f64>,
+    ) {
+        thread_local! {
+            static CTW: std::cell::RefCell<DVector<f64>> = std::cell::RefCell::new(DVector::zeros(0));
+        }
+        CTW.with_borrow_mut(|ctw| {
+            let n = node.q.len();
+            if ctw.len() != n {
+                *ctw = DVector::zeros(n);
+            }
+            ctw.fill(0.0);
+            let o = BODY_COORDINATES * self.body;
+            for i in 0..3 {
+                ctw[o + i] = w[i];
+                for a in 0..3 {
+                    ctw[o + 3 + 3 * a + i] = self.coordinates[a] * w[i];
+                }
+            }
+            node.hessian_contracted_into(ctw, out);
+        });
     }
 }

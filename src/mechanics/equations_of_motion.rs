@@ -16,7 +16,7 @@
 //! Joint springs V_s(u) = 1/2 (u - u_r)^T K (u - u_r) enter the reduced discrete Lagrangian
 //! at the midpoint, - dt V_s((u_a + u_b)/2); dampers - C udot as discrete forces
 //! f^- = f^+ = - C (u_b - u_a)/2.
-use super::nodal::{third_derivative_contracted, NodalKinematics};
+use super::nodal::NodalKinematics;
 use super::system::MultibodySystem;
 use nalgebra::{DMatrix, DVector};
 
@@ -82,18 +82,15 @@ impl ReducedTerm {
         }
     }
 
-    /// The node offsets z this term depends on through u, sorted.
-    pub fn node_offsets(&self) -> Vec<isize> {
-        let mut z: Vec<isize> = self
-            .mass
-            .iter()
-            .chain(&self.spring)
-            .chain(&self.damper)
-            .map(|&(z, _)| z)
-            .collect();
-        z.sort_unstable();
-        z.dedup();
-        z
+    /// The node offsets z this term depends on through u, sorted (a subset of -1, 0, 1).
+    pub fn node_offsets(&self) -> impl Iterator<Item = isize> + '_ {
+        (-1..=1).filter(move |z| {
+            self.mass
+                .iter()
+                .chain(&self.spring)
+                .chain(&self.damper)
+                .any(|&(zz, _)| zz == *z)
+        })
     }
 }
 
@@ -140,6 +137,21 @@ impl<'a> Neighbourhood<'a> {
     }
 }
 
+/// Storage of [`ReducedDynamics::hessian_into`]: s = P mu, M s and two d x d products.
+#[derive(Default)]
+struct HessianScratch {
+    s: DVector<f64>,
+    ms: DVector<f64>,
+    cross: DMatrix<f64>,
+    hc: DMatrix<f64>,
+}
+
+thread_local! {
+    static HESSIAN_SCRATCH: std::cell::RefCell<HessianScratch> = std::cell::RefCell::default();
+    /// The bracket y of the allocation-free evaluations, one per thread.
+    static BRACKET: std::cell::RefCell<DVector<f64>> = std::cell::RefCell::new(DVector::zeros(0));
+}
+
 /// Value and local first derivatives of a [`ReducedTerm`] at a node.
 #[derive(Clone, Debug)]
 pub struct TermDerivatives {
@@ -184,8 +196,51 @@ impl ReducedDynamics {
     /// e_n only (what [`ReducedDynamics::evaluate`] gives as `value`, without the
     /// derivatives).
     pub fn value(&self, term: &ReducedTerm, at: &Neighbourhood) -> DVector<f64> {
-        let y = self.bracket(term, at);
-        self.value_with(term, at, &y)
+        let mut out = DVector::zeros(at.node(0).dofs());
+        self.value_into(term, at, out.as_mut_slice());
+        out
+    }
+
+    /// e_n written into `out` (d values), allocation-free after the first call on a
+    /// thread: e = P_n^T y + the linear terms, y = beta grad V + sum_z alpha_z M q_{n+z} in
+    /// a per-thread buffer (the same operations in the same order as
+    /// [`ReducedDynamics::evaluate`]'s value, so the same numbers to the bit).
+    pub fn value_into(&self, term: &ReducedTerm, at: &Neighbourhood, out: &mut [f64]) {
+        BRACKET.with_borrow_mut(|y| {
+            self.bracket_into(term, at, y);
+            let own = at.node(0);
+            for (i, e) in out.iter_mut().enumerate() {
+                let mut v = own.jacobian.column(i).dot(y);
+                for &(z, kappa) in &term.spring {
+                    v += at.u(z)[i] * self.stiffness[i] * kappa;
+                }
+                v += self.rest[i] * self.stiffness[i] * term.spring_rest;
+                for &(z, c) in &term.damper {
+                    v += at.u(z)[i] * self.damping[i] * c;
+                }
+                for &(z, b) in &term.torque {
+                    v += at.tau(z)[i] * b;
+                }
+                *e = v;
+            }
+        });
+    }
+
+    /// [`ReducedDynamics::bracket`] into `y`, element by element in the same order.
+    fn bracket_into(&self, term: &ReducedTerm, at: &Neighbourhood, y: &mut DVector<f64>) {
+        let (mass, grad_v) = (self.mass.as_slice(), self.potential_gradient.as_slice());
+        if y.len() != mass.len() {
+            *y = DVector::zeros(mass.len());
+        }
+        for (c, yc) in y.iter_mut().enumerate() {
+            *yc = grad_v[c] * term.gravity;
+        }
+        for &(z, alpha) in &term.mass {
+            let q = &at.node(z).q;
+            for (c, yc) in y.iter_mut().enumerate() {
+                *yc += q[c] * mass[c] * alpha;
+            }
+        }
     }
 
     /// e_n from the bracket y.
@@ -243,6 +298,150 @@ impl ReducedDynamics {
         }
     }
 
+    /// The blocks de_n/du_{n+z} of [`ReducedDynamics::evaluate`] written into
+    /// `blocks[z + 1]` for the term's offsets z (each resized to d x d): the same numbers,
+    /// allocation-free after the first call on a thread for trees of revolute, universal
+    /// and fixed joints. The torque derivatives are the term's `torque` coefficients.
+    pub fn du_blocks_into(
+        &self,
+        term: &ReducedTerm,
+        at: &Neighbourhood,
+        blocks: &mut [DMatrix<f64>; 3],
+    ) {
+        let own = at.node(0);
+        let d = own.dofs();
+        BRACKET.with_borrow_mut(|y| {
+            self.bracket_into(term, at, y);
+            for z in term.node_offsets() {
+                let block = &mut blocks[(z + 1) as usize];
+                if block.shape() != (d, d) {
+                    *block = DMatrix::zeros(d, d);
+                }
+                if z == 0 {
+                    own.hessian_contracted_into(y, block);
+                } else {
+                    block.fill(0.0);
+                }
+                for &(zz, alpha) in &term.mass {
+                    if zz == z {
+                        own.mass_product_add(at.node(z), &self.mass, alpha, block);
+                    }
+                }
+                for &(zz, kappa) in &term.spring {
+                    if zz == z {
+                        for i in 0..d {
+                            block[(i, i)] += self.stiffness[i] * kappa;
+                        }
+                    }
+                }
+                for &(zz, c) in &term.damper {
+                    if zz == z {
+                        for i in 0..d {
+                            block[(i, i)] += self.damping[i] * c;
+                        }
+                    }
+                }
+            }
+        });
+    }
+
+    /// The blocks of [`ReducedDynamics::hessian`], in the same order and to the bit,
+    /// written into `out[..k]` (k returned; entries beyond k keep their storage for the
+    /// next call): allocation-free after the first call on a thread for trees of
+    /// revolute, universal and fixed joints.
+    pub fn hessian_into(
+        &self,
+        system: &MultibodySystem,
+        term: &ReducedTerm,
+        at: &Neighbourhood,
+        mu: &DVector<f64>,
+        out: &mut Vec<((isize, isize), DMatrix<f64>)>,
+    ) -> usize {
+        if term.mass.iter().filter(|m| m.0 != 0).count() > 2 {
+            // More neighbour terms than the DEL and momenta have: the general path.
+            *out = self.hessian(system, term, at, mu);
+            return out.len();
+        }
+        let own = at.node(0);
+        let d = own.dofs();
+        let mut used = 0;
+        let mut next = |key: (isize, isize)| -> usize {
+            if out.len() == used {
+                out.push((key, DMatrix::zeros(d, d)));
+            }
+            if out[used].1.shape() != (d, d) {
+                out[used].1 = DMatrix::zeros(d, d);
+            }
+            out[used].0 = key;
+            used += 1;
+            used - 1
+        };
+        let centre = next((0, 0));
+        // The (mixed, diagonal) block slots of the neighbours, in the order of term.mass.
+        let mut slots = [usize::MAX; 4];
+        for (k, &(z, _)) in term.mass.iter().filter(|m| m.0 != 0).enumerate() {
+            let key = if z < 0 { (z, 0) } else { (0, z) };
+            slots[2 * k] = next(key);
+            slots[2 * k + 1] = next((z, z));
+        }
+        BRACKET.with_borrow_mut(|y| {
+            HESSIAN_SCRATCH.with_borrow_mut(|scratch| {
+                let HessianScratch { s, ms, cross, hc } = scratch;
+                self.bracket_into(term, at, y);
+                if s.len() != own.q.len() {
+                    *s = DVector::zeros(own.q.len());
+                    *ms = DVector::zeros(own.q.len());
+                }
+                s.gemv(1.0, &own.jacobian, mu, 0.0);
+                ms.copy_from(s);
+                ms.component_mul_assign(&self.mass);
+                own.third_contracted_into(system, at.u(0), mu, y, &mut out[centre].1);
+                for &(z, alpha) in &term.mass {
+                    if z == 0 {
+                        own.hessian_times_mass_product_into(mu, own, &self.mass, cross);
+                        own.hessian_contracted_into(ms, hc);
+                        let block = &mut out[centre].1;
+                        for a in 0..d {
+                            for b in 0..d {
+                                block[(a, b)] +=
+                                    (cross[(a, b)] + cross[(b, a)]) * alpha + hc[(a, b)] * alpha;
+                            }
+                        }
+                    }
+                }
+                let mut k = 0;
+                for &(z, alpha) in &term.mass {
+                    if z == 0 {
+                        continue;
+                    }
+                    let (mixed, diagonal) = (slots[2 * k], slots[2 * k + 1]);
+                    own.hessian_times_mass_product_into(mu, at.node(z), &self.mass, cross);
+                    let block = &mut out[mixed].1;
+                    for a in 0..d {
+                        for b in 0..d {
+                            // rows: u_n, cols: u_{n+z}; stored transposed for z < 0.
+                            let v = cross[(a, b)] * alpha;
+                            if z < 0 {
+                                block[(b, a)] = v;
+                            } else {
+                                block[(a, b)] = v;
+                            }
+                        }
+                    }
+                    at.node(z).hessian_contracted_into(ms, hc);
+                    let block = &mut out[diagonal].1;
+                    for a in 0..d {
+                        for b in 0..d {
+                            block[(a, b)] = hc[(a, b)] * alpha;
+                        }
+                    }
+                    k += 1;
+                }
+            })
+        });
+        used
+    }
+
     /// The Hessian of mu . e_n with respect to (u_{n+z1}, u_{n+z2}), as blocks
     /// ((z1, z2), d x d) with z1 <= z2 (the block (z2, z1) is the transpose). With
     /// s = P_n mu, Ds = D(P_n mu) and y as in [`ReducedDynamics::evaluate`]:
@@ -262,7 +461,7 @@ impl ReducedDynamics {
         let s = &own.jacobian * mu;
         let ms = s.component_mul(&self.mass);
         let mut blocks = Vec::new();
-        let mut centre = third_derivative_contracted(system, at.u(0), mu, &y);
+        let mut centre = own.third_contracted(system, at.u(0), mu, &y);
         for &(z, alpha) in &term.mass {
             if z == 0 {
                 let cross = own.hessian_times_mass_product(mu, own, &self.mass);

@@ -57,6 +57,20 @@ impl NodalKinematics {
         }
     }
 
+    /// [`NodalKinematics::new`] at another u of the same system, into this node's storage:
+    /// no allocation for trees of revolute, universal and fixed joints (the hyper-dual
+    /// path and the identity node are rebuilt).
+    pub fn update(&mut self, system: &MultibodySystem, u: &[f64]) {
+        match &mut self.second {
+            Second::Tree { axes, tree } => {
+                let tree = Arc::clone(tree);
+                axes.evaluate_into(system, &tree, u, self.q.as_mut_slice(), &mut self.jacobian);
+            }
+            Second::Dense(_) => *self = Self::new_dual(system, u),
+            Second::Zero => *self = Self::identity(u),
+        }
+    }
+
     /// Evaluates F, DF and D^2 F at u, with d(d+1)/2 hyper-dual evaluations of F (the
     /// general path, for every joint kind; it stores the dense n x d^2 array D^2 F).
     pub fn new_dual(system: &MultibodySystem, u: &[f64]) -> Self {
@@ -144,6 +158,18 @@ impl NodalKinematics {
         }
     }
 
+    /// [`NodalKinematics::hessian_contracted`] into `out` (d x d, overwritten):
+    /// allocation-free after the first call on a thread for trees of revolute, universal
+    /// and fixed joints.
+    pub fn hessian_contracted_into(&self, y: &DVector<f64>, out: &mut DMatrix<f64>) {
+        match &self.second {
+            Second::Tree { axes, tree } => {
+                axes.hessian_contracted_into(tree, self.q.as_slice(), y.as_slice(), out)
+            }
+            _ => *out = self.hessian_contracted(y),
+        }
+    }
+
     /// D(DF mu) (n x d): column j is sum_i mu_i d^2 F/du_i du_j.
     pub fn hessian_times(&self, mu: &DVector<f64>) -> DMatrix<f64> {
         let (n, d) = (self.q.len(), self.dofs());
@@ -166,6 +192,48 @@ impl NodalKinematics {
         }
     }
 
+    /// D^3 F(u)\[mu\] contracted with y (d x d), as [`third_derivative_contracted`] gives
+    /// it, from this node's world joint axes when it has them (no second evaluation of F);
+    /// `u` must be the node's own configuration.
+    pub fn third_contracted(
+        &self,
+        system: &MultibodySystem,
+        u: &[f64],
+        mu: &DVector<f64>,
+        y: &DVector<f64>,
+    ) -> DMatrix<f64> {
+        match &self.second {
+            Second::Tree { axes, tree } => {
+                axes.third_contracted(tree, self.q.as_slice(), mu.as_slice(), y.as_slice())
+            }
+            Second::Zero => DMatrix::zeros(self.dofs(), self.dofs()),
+            Second::Dense(_) => third_derivative_contracted_dual(system, u, mu, y),
+        }
+    }
+
+    /// [`NodalKinematics::third_contracted`] into `out` (d x d, overwritten):
+    /// allocation-free after the first call on a thread for trees of revolute, universal
+    /// and fixed joints.
+    pub fn third_contracted_into(
+        &self,
+        system: &MultibodySystem,
+        u: &[f64],
+        mu: &DVector<f64>,
+        y: &DVector<f64>,
+        out: &mut DMatrix<f64>,
+    ) {
+        match &self.second {
+            Second::Tree { axes, tree } => axes.third_contracted_into(
+                tree,
+                self.q.as_slice(),
+                mu.as_slice(),
+                y.as_slice(),
+                out,
+            ),
+            _ => *out = self.third_contracted(system, u, mu, y),
+        }
+    }
+
     /// P^T M P' (d x d) with P = DF at this node, P' = DF at `other` and M = diag(mass).
     pub fn mass_product(&self, other: &NodalKinematics, mass: &DVector<f64>) -> DMatrix<f64> {
         match (&self.second, &other.second) {
@@ -177,6 +245,30 @@ impl NodalKinematics {
                 other.q.as_slice(),
             ),
             _ => dense_mass_product(&self.jacobian, &other.jacobian, mass),
+        }
+    }
+
+    /// out += alpha P^T M P' (d x d), [`NodalKinematics::mass_product`] added in place:
+    /// allocation-free after the first call on a thread for trees of revolute, universal
+    /// and fixed joints.
+    pub fn mass_product_add(
+        &self,
+        other: &NodalKinematics,
+        mass: &DVector<f64>,
+        alpha: f64,
+        out: &mut DMatrix<f64>,
+    ) {
+        match (&self.second, &other.second) {
+            (Second::Tree { axes, tree }, Second::Tree { axes: ob, .. }) => axes.mass_product_add(
+                ob,
+                tree,
+                mass.as_slice(),
+                self.q.as_slice(),
+                other.q.as_slice(),
+                alpha,
+                out,
+            ),
+            _ => *out += self.mass_product(other, mass) * alpha,
         }
     }
 
@@ -199,6 +291,31 @@ impl NodalKinematics {
                     mu.as_slice(),
                 ),
             _ => dense_mass_product(&self.hessian_times(mu), &other.jacobian, mass),
+        }
+    }
+
+    /// [`NodalKinematics::hessian_times_mass_product`] into `out` (d x d, overwritten):
+    /// allocation-free after the first call on a thread for trees of revolute, universal
+    /// and fixed joints.
+    pub fn hessian_times_mass_product_into(
+        &self,
+        mu: &DVector<f64>,
+        other: &NodalKinematics,
+        mass: &DVector<f64>,
+        out: &mut DMatrix<f64>,
+    ) {
+        match (&self.second, &other.second) {
+            (Second::Tree { axes, tree }, Second::Tree { axes: ob, .. }) => axes
+                .hessian_times_mass_product_into(
+                    ob,
+                    tree,
+                    mass.as_slice(),
+                    self.q.as_slice(),
+                    other.q.as_slice(),
+                    mu.as_slice(),
+                    out,
+                ),
+            _ => *out = self.hessian_times_mass_product(mu, other, mass),
         }
     }
 }

@@ -81,6 +81,10 @@ pub(crate) struct TreeAxes {
     pub omega: Vec<Vector3<f64>>,
     /// p_j, a point on the axis (the joint point).
     pub point: Vec<Vector3<f64>>,
+    /// Each body's rotation R_k (kept as storage for the next configuration).
+    rotation: Vec<Matrix3<f64>>,
+    /// Each body's origin o_k, the image of its joint's child point.
+    origin: Vec<Vector3<f64>>,
 }
 
 /// The position vectors r of body k's coordinates for dof j: phi_k - p_j, d_1, d_2, d_3.
@@ -111,10 +115,46 @@ fn axial(o: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
+/// The subtree sums C_j of [`TreeAxes::outer_sums_into`] and the y_phi sums they need.
+#[derive(Default)]
+struct OuterSums {
+    c: Vec<Matrix3<f64>>,
+    yphi: Vec<Vector3<f64>>,
+}
+
+/// Storage of [`TreeAxes::third_contracted_into`].
+#[derive(Default)]
+struct ThirdScratch {
+    outer: OuterSums,
+    b: Vec<Matrix3<f64>>,
+    e: Vec<Matrix3<f64>>,
+    uu: Vec<Vector3<f64>>,
+    vv: Vec<Vector3<f64>>,
+}
+
+/// Storage of [`TreeAxes::hessian_times_mass_product_into`].
+#[derive(Default)]
+struct MixedScratch {
+    sums: PairSums,
+    uu: Vec<Vector3<f64>>,
+    vv: Vec<Vector3<f64>>,
+    h: Vec<Matrix3<f64>>,
+    gsum: Vec<Vector3<f64>>,
+}
+
+thread_local! {
+    /// Storage of the allocation-free contractions, one per thread.
+    static THIRD_SCRATCH: std::cell::RefCell<ThirdScratch> = std::cell::RefCell::default();
+    static MIXED_SCRATCH: std::cell::RefCell<MixedScratch> = std::cell::RefCell::default();
+    static OUTER_SCRATCH: std::cell::RefCell<OuterSums> = std::cell::RefCell::default();
+    static PAIR_SCRATCH: std::cell::RefCell<PairSums> = std::cell::RefCell::default();
+}
+
 /// The mass-weighted subtree sums of a pair of configurations (a, b) that
 /// P_a^T M P_b and its derivative need, per dof s:
 /// G_s = sum_k (m_k phi_k phi'_k^T + sum_I E_I d_Ik d'_Ik^T), c_s = sum m_k phi_k,
 /// c'_s = sum m_k phi'_k, mu_s = sum m_k (k over the bodies moved by s).
+#[derive(Default)]
 struct PairSums {
     g: Vec<Matrix3<f64>>,
     c: Vec<Vector3<f64>>,
@@ -132,12 +172,37 @@ impl TreeAxes {
         q: &mut [f64],
         jacobian: &mut DMatrix<f64>,
     ) -> Self {
-        let axes = Self::configuration(system, u, q);
+        let mut axes = TreeAxes::empty();
+        axes.evaluate_into(system, tree, u, q, jacobian);
+        axes
+    }
+
+    /// No axes yet (filled by [`TreeAxes::configuration_into`]).
+    fn empty() -> Self {
+        TreeAxes {
+            omega: Vec::new(),
+            point: Vec::new(),
+            rotation: Vec::new(),
+            origin: Vec::new(),
+        }
+    }
+
+    /// [`TreeAxes::evaluate`] into these axes, reusing their storage: no allocation after
+    /// the first call for a system.
+    pub(crate) fn evaluate_into(
+        &mut self,
+        system: &MultibodySystem,
+        tree: &DofTree,
+        u: &[f64],
+        q: &mut [f64],
+        jacobian: &mut DMatrix<f64>,
+    ) {
+        self.configuration_into(system, u, q);
         jacobian.fill(0.0);
         for k in 0..system.bodies().len() {
             for j in tree.path(tree.body_dof[k]) {
-                let w = axes.omega[j];
-                let r = body_vectors(q, k, &axes.point[j]);
+                let w = self.omega[j];
+                let r = body_vectors(q, k, &self.point[j]);
                 let mut col = jacobian.column_mut(j);
                 let col = col.as_mut_slice();
                 for (i, ri) in r.iter().enumerate() {
@@ -145,17 +210,35 @@ impl TreeAxes {
                 }
             }
         }
-        axes
     }
 
     /// q = F(u) and the axes only.
     pub(crate) fn configuration(system: &MultibodySystem, u: &[f64], q: &mut [f64]) -> Self {
+        let mut axes = TreeAxes::empty();
+        axes.configuration_into(system, u, q);
+        axes
+    }
+
+    /// q = F(u) (into `q`) and the axes (into these, reusing their storage): the bodies'
+    /// rotations R_k and origins o_k from the base outwards, omega_j = R_parent a_j and
+    /// p_j = o_parent + R_parent x_j.
+    fn configuration_into(&mut self, system: &MultibodySystem, u: &[f64], q: &mut [f64]) {
         let d = system.dofs();
         let nb = system.bodies().len();
-        let mut omega = vec![Vector3::zeros(); d];
-        let mut point = vec![Vector3::zeros(); d];
-        let mut rot = vec![Matrix3::identity(); nb];
-        let mut origin = vec![Vector3::zeros(); nb];
+        let TreeAxes {
+            omega,
+            point,
+            rotation: rot,
+            origin,
+        } = self;
+        omega.clear();
+        omega.resize(d, Vector3::zeros());
+        point.clear();
+        point.resize(d, Vector3::zeros());
+        rot.clear();
+        rot.resize(nb, Matrix3::identity());
+        origin.clear();
+        origin.resize(nb, Vector3::zeros());
         for &j in system.topological_order() {
             let joint = &system.joints()[j];
             let off = system.dof_offset(j);
@@ -198,15 +281,20 @@ impl TreeAxes {
                 );
             }
         }
-        TreeAxes { omega, point }
     }
 
-    /// Sums over the bodies moved by each dof of `per_body(k)`, accumulated leaves first.
-    fn subtree_sums<T>(tree: &DofTree, zero: T, mut per_body: impl FnMut(usize) -> T) -> Vec<T>
-    where
+    /// Sums over the bodies moved by each dof of `per_body(k)`, accumulated leaves first,
+    /// into `acc` (reusing its storage).
+    fn subtree_sums_into<T>(
+        tree: &DofTree,
+        zero: T,
+        mut per_body: impl FnMut(usize) -> T,
+        acc: &mut Vec<T>,
+    ) where
         T: Copy + std::ops::AddAssign,
     {
-        let mut acc = vec![zero; tree.parent.len()];
+        acc.clear();
+        acc.resize(tree.parent.len(), zero);
         for (k, dof) in tree.body_dof.iter().enumerate() {
             if let Some(j) = *dof {
                 acc[j] += per_body(k);
@@ -218,52 +306,77 @@ impl TreeAxes {
                 acc[p] += v;
             }
         }
-        acc
     }
 
-    /// Prefix sums along the paths from the base: out_j = f(j) + out_{parent(j)}.
-    fn path_sums<T>(tree: &DofTree, zero: T, f: impl Fn(usize) -> T) -> Vec<T>
+    /// Prefix sums along the paths from the base: out_j = f(j) + out_{parent(j)}, into
+    /// `out`, reusing its storage.
+    fn path_sums_into<T>(tree: &DofTree, zero: T, f: impl Fn(usize) -> T, out: &mut Vec<T>)
     where
         T: Copy + std::ops::Add<Output = T>,
     {
-        let mut out = vec![zero; tree.parent.len()];
+        out.clear();
+        out.resize(tree.parent.len(), zero);
         for &j in &tree.order {
             out[j] = f(j) + tree.parent[j].map_or(zero, |p| out[p]);
         }
-        out
     }
 
     /// C_j = sum over bodies moved by j of sum_r r y_r^T (r = phi - p_j, d_1, d_2, d_3 and
-    /// y_r the matching slices of y).
-    fn outer_sums(&self, tree: &DofTree, q: &[f64], y: &[f64]) -> Vec<Matrix3<f64>> {
-        let s = Self::subtree_sums(tree, Matrix3::zeros(), |k| {
-            let mut m = Matrix3::zeros();
-            for i in 0..4 {
-                m += body_vector(q, k, i) * body_vector(y, k, i).transpose();
-            }
-            m
-        });
-        let yphi = Self::subtree_sums(tree, Vector3::zeros(), |k| body_vector(y, k, 0));
-        (0..s.len())
-            .map(|j| s[j] - self.point[j] * yphi[j].transpose())
-            .collect()
+    /// y_r the matching slices of y), into `out.c` (reusing the storage of `out`).
+    fn outer_sums_into(&self, tree: &DofTree, q: &[f64], y: &[f64], out: &mut OuterSums) {
+        let OuterSums { c, yphi } = out;
+        Self::subtree_sums_into(
+            tree,
+            Matrix3::zeros(),
+            |k| {
+                let mut m = Matrix3::zeros();
+                for i in 0..4 {
+                    m += body_vector(q, k, i) * body_vector(y, k, i).transpose();
+                }
+                m
+            },
+            c,
+        );
+        Self::subtree_sums_into(tree, Vector3::zeros(), |k| body_vector(y, k, 0), yphi);
+        for (j, cj) in c.iter_mut().enumerate() {
+            *cj -= self.point[j] * yphi[j].transpose();
+        }
     }
 
     /// D^2F\[y\] (d x d): entry (i, j) = y . d^2F/du_i du_j = omega_i . (C_j omega_j -
     /// omega_j tr C_j) for i upstream of or equal to j, symmetric, zero off common paths.
     pub(crate) fn hessian_contracted(&self, tree: &DofTree, q: &[f64], y: &[f64]) -> DMatrix<f64> {
         let d = tree.parent.len();
-        let c = self.outer_sums(tree, q, y);
         let mut out = DMatrix::zeros(d, d);
-        for j in 0..d {
-            let w = c[j] * self.omega[j] - self.omega[j] * c[j].trace();
-            for i in tree.path(Some(j)) {
-                let v = self.omega[i].dot(&w);
-                out[(i, j)] = v;
-                out[(j, i)] = v;
-            }
-        }
+        self.hessian_contracted_into(tree, q, y, &mut out);
         out
+    }
+
+    /// [`TreeAxes::hessian_contracted`] into `out` (d x d, overwritten), allocation-free
+    /// after the first call on a thread.
+    pub(crate) fn hessian_contracted_into(
+        &self,
+        tree: &DofTree,
+        q: &[f64],
+        y: &[f64],
+        out: &mut DMatrix<f64>,
+    ) {
+        let d = tree.parent.len();
+        if out.shape() != (d, d) {
+            *out = DMatrix::zeros(d, d);
+        }
+        out.fill(0.0);
+        OUTER_SCRATCH.with_borrow_mut(|sums| {
+            self.outer_sums_into(tree, q, y, sums);
+            for j in 0..d {
+                let w = sums.c[j] * self.omega[j] - self.omega[j] * sums.c[j].trace();
+                for i in tree.path(Some(j)) {
+                    let v = self.omega[i].dot(&w);
+                    out[(i, j)] = v;
+                    out[(j, i)] = v;
+                }
+            }
+        });
     }
 
     /// D(DF mu) (n x d): column a, body k (a on its path, L its last dof):
@@ -304,11 +417,26 @@ impl TreeAxes {
 
     /// U_j and V_j of [`TreeAxes::hessian_times`].
     fn prefix(&self, tree: &DofTree, mu: &[f64]) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
-        let uu = Self::path_sums(tree, Vector3::zeros(), |j| self.omega[j] * mu[j]);
-        let vv = Self::path_sums(tree, Vector3::zeros(), |j| {
-            (self.omega[j] * mu[j]).cross(&self.point[j])
-        });
+        let (mut uu, mut vv) = (Vec::new(), Vec::new());
+        self.prefix_into(tree, mu, &mut uu, &mut vv);
         (uu, vv)
+    }
+
+    /// [`TreeAxes::prefix`] into `uu` and `vv`, reusing their storage.
+    fn prefix_into(
+        &self,
+        tree: &DofTree,
+        mu: &[f64],
+        uu: &mut Vec<Vector3<f64>>,
+        vv: &mut Vec<Vector3<f64>>,
+    ) {
+        Self::path_sums_into(tree, Vector3::zeros(), |j| self.omega[j] * mu[j], uu);
+        Self::path_sums_into(
+            tree,
+            Vector3::zeros(),
+            |j| (self.omega[j] * mu[j]).cross(&self.point[j]),
+            vv,
+        );
     }
 
     /// D^3F\[mu\]\[y\] (d x d): entry (j, k), j upstream of or equal to k, is
@@ -324,55 +452,101 @@ impl TreeAxes {
         y: &[f64],
     ) -> DMatrix<f64> {
         let d = tree.parent.len();
-        let c = self.outer_sums(tree, q, y);
-        let b: Vec<Matrix3<f64>> = (0..d)
-            .map(|k| cross_matrix(&self.omega[k]) * c[k])
-            .collect();
-        // E_k = sum over dofs i at or below k of mu_i B_i; D_k = E_k - mu_k B_k.
-        let mut e: Vec<Matrix3<f64>> = (0..d).map(|k| b[k] * mu[k]).collect();
-        for &j in tree.order.iter().rev() {
-            if let Some(p) = tree.parent[j] {
-                let v = e[j];
-                e[p] += v;
-            }
-        }
-        let (uu, _) = self.prefix(tree, mu);
         let mut out = DMatrix::zeros(d, d);
-        for k in 0..d {
-            let wk = self.omega[k];
-            let beta = b[k].trace();
-            let dk = e[k] - b[k] * mu[k];
-            let below = dk * wk - wk * dk.trace();
-            for j in tree.path(Some(k)) {
-                let wj = self.omega[j];
-                let du = uu[k] - uu[j];
-                let v = uu[j].dot(&(b[k] * wj - wj * beta))
-                    + wj.dot(&(b[k] * du - du * beta))
-                    + wj.dot(&below);
-                out[(j, k)] = v;
-                out[(k, j)] = v;
-            }
-        }
+        self.third_contracted_into(tree, q, mu, y, &mut out);
         out
     }
 
-    fn pair_sums(tree: &DofTree, mass: &[f64], qa: &[f64], qb: &[f64]) -> PairSums {
-        let g = Self::subtree_sums(tree, Matrix3::zeros(), |k| {
-            let mut m = Matrix3::zeros();
-            for i in 0..4 {
-                let w = mass[BODY_COORDINATES * k + 3 * i];
-                m += body_vector(qa, k, i) * (body_vector(qb, k, i) * w).transpose();
+    /// [`TreeAxes::third_contracted`] into `out` (d x d, overwritten), allocation-free
+    /// after the first call on a thread.
+    pub(crate) fn third_contracted_into(
+        &self,
+        tree: &DofTree,
+        q: &[f64],
+        mu: &[f64],
+        y: &[f64],
+        out: &mut DMatrix<f64>,
+    ) {
+        let d = tree.parent.len();
+        if out.shape() != (d, d) {
+            *out = DMatrix::zeros(d, d);
+        }
+        out.fill(0.0);
+        THIRD_SCRATCH.with_borrow_mut(|scratch| {
+            let ThirdScratch {
+                outer,
+                b,
+                e,
+                uu,
+                vv,
+            } = scratch;
+            self.outer_sums_into(tree, q, y, outer);
+            let c = &outer.c;
+            b.clear();
+            b.extend((0..d).map(|k| cross_matrix(&self.omega[k]) * c[k]));
+            // E_k = sum over dofs i at or below k of mu_i B_i; D_k = E_k - mu_k B_k.
+            e.clear();
+            e.extend((0..d).map(|k| b[k] * mu[k]));
+            for &j in tree.order.iter().rev() {
+                if let Some(p) = tree.parent[j] {
+                    let v = e[j];
+                    e[p] += v;
+                }
             }
-            m
+            self.prefix_into(tree, mu, uu, vv);
+            for k in 0..d {
+                let wk = self.omega[k];
+                let beta = b[k].trace();
+                let dk = e[k] - b[k] * mu[k];
+                let below = dk * wk - wk * dk.trace();
+                for j in tree.path(Some(k)) {
+                    let wj = self.omega[j];
+                    let du = uu[k] - uu[j];
+                    let v = uu[j].dot(&(b[k] * wj - wj * beta))
+                        + wj.dot(&(b[k] * du - du * beta))
+                        + wj.dot(&below);
+                    out[(j, k)] = v;
+                    out[(k, j)] = v;
+                }
+            }
         });
-        let c = Self::subtree_sums(tree, Vector3::zeros(), |k| {
-            body_vector(qa, k, 0) * mass[BODY_COORDINATES * k]
-        });
-        let c2 = Self::subtree_sums(tree, Vector3::zeros(), |k| {
-            body_vector(qb, k, 0) * mass[BODY_COORDINATES * k]
-        });
-        let m = Self::subtree_sums(tree, 0.0, |k| mass[BODY_COORDINATES * k]);
-        PairSums { g, c, c2, m }
+    }
+
+    fn pair_sums(tree: &DofTree, mass: &[f64], qa: &[f64], qb: &[f64]) -> PairSums {
+        let mut sums = PairSums::default();
+        Self::pair_sums_into(tree, mass, qa, qb, &mut sums);
+        sums
+    }
+
+    /// [`TreeAxes::pair_sums`] into `sums`, reusing its storage.
+    fn pair_sums_into(tree: &DofTree, mass: &[f64], qa: &[f64], qb: &[f64], sums: &mut PairSums) {
+        let PairSums { g, c, c2, m } = sums;
+        Self::subtree_sums_into(
+            tree,
+            Matrix3::zeros(),
+            |k| {
+                let mut m = Matrix3::zeros();
+                for i in 0..4 {
+                    let w = mass[BODY_COORDINATES * k + 3 * i];
+                    m += body_vector(qa, k, i) * (body_vector(qb, k, i) * w).transpose();
+                }
+                m
+            },
+            g,
+        );
+        Self::subtree_sums_into(
+            tree,
+            Vector3::zeros(),
+            |k| body_vector(qa, k, 0) * mass[BODY_COORDINATES * k],
+            c,
+        );
+        Self::subtree_sums_into(
+            tree,
+            Vector3::zeros(),
+            |k| body_vector(qb, k, 0) * mass[BODY_COORDINATES * k],
+            c2,
+        );
+        Self::subtree_sums_into(tree, 0.0, |k| mass[BODY_COORDINATES * k], m);
     }
 
     /// O = sum over bodies moved by s of (weighted) a b^T, a = phi - p_i (node a) or d_I,
@@ -400,21 +574,51 @@ impl TreeAxes {
         qb: &[f64],
     ) -> DMatrix<f64> {
         let d = tree.parent.len();
-        let sums = Self::pair_sums(tree, mass, qa, qb);
         let mut out = DMatrix::zeros(d, d);
-        for s in 0..d {
+        let sums = Self::pair_sums(tree, mass, qa, qb);
+        self.mass_product_entries(other, tree, &sums, |r, c, v| out[(r, c)] = v);
+        out
+    }
+
+    /// out += alpha P_a^T M P_b on the common-path entries (the others are zero),
+    /// allocation-free after the first call on a thread.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn mass_product_add(
+        &self,
+        other: &TreeAxes,
+        tree: &DofTree,
+        mass: &[f64],
+        qa: &[f64],
+        qb: &[f64],
+        alpha: f64,
+        out: &mut DMatrix<f64>,
+    ) {
+        PAIR_SCRATCH.with_borrow_mut(|sums| {
+            Self::pair_sums_into(tree, mass, qa, qb, sums);
+            self.mass_product_entries(other, tree, sums, |r, c, v| out[(r, c)] += v * alpha);
+        });
+    }
+
+    /// Hands every common-path entry (r, c, value) of P_a^T M P_b to `put`.
+    fn mass_product_entries(
+        &self,
+        other: &TreeAxes,
+        tree: &DofTree,
+        sums: &PairSums,
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
+        for s in 0..tree.parent.len() {
             for i in tree.path(Some(s)) {
                 for (r, c) in [(i, s), (s, i)] {
-                    let o = Self::pair_outer(&sums, s, &self.point[r], &other.point[c]);
+                    let o = Self::pair_outer(sums, s, &self.point[r], &other.point[c]);
                     let (wr, wc) = (self.omega[r], other.omega[c]);
-                    out[(r, c)] = o.trace() * wr.dot(&wc) - wc.dot(&(o * wr));
+                    put(r, c, o.trace() * wr.dot(&wc) - wc.dot(&(o * wr)));
                     if i == s {
                         break;
                     }
                 }
             }
         }
-        out
     }
 
     /// D(P_a mu)^T M P_b (d x d): entry (a, b) = T1 + T2 with, O as in
@@ -435,46 +639,87 @@ impl TreeAxes {
         mu: &[f64],
     ) -> DMatrix<f64> {
         let d = tree.parent.len();
-        let sums = Self::pair_sums(tree, mass, qa, qb);
-        let (uu, vv) = self.prefix(tree, mu);
-        let h = Self::subtree_sums(tree, Matrix3::zeros(), |k| {
-            let last = tree.body_dof[k].expect("bodies with dofs only");
-            let mut m = Matrix3::zeros();
-            for i in 0..4 {
-                let w = mass[BODY_COORDINATES * k + 3 * i];
-                let mut x = uu[last].cross(&body_vector(qa, k, i));
-                if i == 0 {
-                    x -= vv[last];
-                }
-                m += x * (body_vector(qb, k, i) * w).transpose();
-            }
-            m
-        });
-        let gsum = Self::subtree_sums(tree, Vector3::zeros(), |k| {
-            let last = tree.body_dof[k].expect("bodies with dofs only");
-            (uu[last].cross(&body_vector(qa, k, 0)) - vv[last]) * mass[BODY_COORDINATES * k]
-        });
         let mut out = DMatrix::zeros(d, d);
-        for s in 0..d {
-            for i in tree.path(Some(s)) {
-                for (a, b) in [(i, s), (s, i)] {
-                    let (wa, wb) = (self.omega[a], other.omega[b]);
-                    let pb = other.point[b];
-                    let o = Self::pair_outer(&sums, s, &self.point[a], &pb);
-                    let t1 = uu[a].dot(&wb) * wa.dot(&axial(&o)) - wb.cross(&wa).dot(&(o * uu[a]));
-                    let r = h[s]
-                        - gsum[s] * pb.transpose()
-                        - cross_matrix(&uu[a]) * (sums.g[s] - sums.c[s] * pb.transpose())
-                        + vv[a] * (sums.c2[s] - pb * sums.m[s]).transpose();
-                    let t2 = r.trace() * wa.dot(&wb) - wb.dot(&(r * wa));
-                    out[(a, b)] = t1 + t2;
-                    if i == s {
-                        break;
+        self.hessian_times_mass_product_into(other, tree, mass, qa, qb, mu, &mut out);
+        out
+    }
+
+    /// [`TreeAxes::hessian_times_mass_product`] into `out` (d x d, overwritten),
+    /// allocation-free after the first call on a thread.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn hessian_times_mass_product_into(
+        &self,
+        other: &TreeAxes,
+        tree: &DofTree,
+        mass: &[f64],
+        qa: &[f64],
+        qb: &[f64],
+        mu: &[f64],
+        out: &mut DMatrix<f64>,
+    ) {
+        let d = tree.parent.len();
+        if out.shape() != (d, d) {
+            *out = DMatrix::zeros(d, d);
+        }
+        out.fill(0.0);
+        MIXED_SCRATCH.with_borrow_mut(|scratch| {
+            let MixedScratch {
+                sums,
+                uu,
+                vv,
+                h,
+                gsum,
+            } = scratch;
+            Self::pair_sums_into(tree, mass, qa, qb, sums);
+            self.prefix_into(tree, mu, uu, vv);
+            Self::subtree_sums_into(
+                tree,
+                Matrix3::zeros(),
+                |k| {
+                    let last = tree.body_dof[k].expect("bodies with dofs only");
+                    let mut m = Matrix3::zeros();
+                    for i in 0..4 {
+                        let w = mass[BODY_COORDINATES * k + 3 * i];
+                        let mut x = uu[last].cross(&body_vector(qa, k, i));
+                        if i == 0 {
+                            x -= vv[last];
+                        }
+                        m += x * (body_vector(qb, k, i) * w).transpose();
+                    }
+                    m
+                },
+                h,
+            );
+            Self::subtree_sums_into(
+                tree,
+                Vector3::zeros(),
+                |k| {
+                    let last = tree.body_dof[k].expect("bodies with dofs only");
+                    (uu[last].cross(&body_vector(qa, k, 0)) - vv[last]) * mass[BODY_COORDINATES * k]
+                },
+                gsum,
+            );
+            for s in 0..d {
+                for i in tree.path(Some(s)) {
+                    for (a, b) in [(i, s), (s, i)] {
+                        let (wa, wb) = (self.omega[a], other.omega[b]);
+                        let pb = other.point[b];
+                        let o = Self::pair_outer(sums, s, &self.point[a], &pb);
+                        let t1 =
+                            uu[a].dot(&wb) * wa.dot(&axial(&o)) - wb.cross(&wa).dot(&(o * uu[a]));
+                        let r = h[s]
+                            - gsum[s] * pb.transpose()
+                            - cross_matrix(&uu[a]) * (sums.g[s] - sums.c[s] * pb.transpose())
+                            + vv[a] * (sums.c2[s] - pb * sums.m[s]).transpose();
+                        let t2 = r.trace() * wa.dot(&wb) - wb.dot(&(r * wa));
+                        out[(a, b)] = t1 + t2;
+                        if i == s {
+                            break;
+                        }
                     }
                 }
             }
-        }
-        out
+        });
     }
 }
 

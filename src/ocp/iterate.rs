@@ -48,6 +48,28 @@ impl Iterate {
         Self::new(problem, u, tau)
     }
 
+    /// This iterate moved to another x of the same problem and layout, in place: u, tau
+    /// and the nodal kinematics are overwritten and the criterion cache is emptied; no
+    /// allocation for trees of revolute, universal and fixed joints. The result equals
+    /// [`Iterate::from_x`] at x.
+    pub fn update_from_x(&mut self, problem: &OptimalControlProblem, layout: &Layout, x: &[f64]) {
+        for (k, (un, node)) in self.u.iter_mut().zip(&mut self.nodes).enumerate() {
+            for (i, v) in un.iter_mut().enumerate() {
+                *v = match layout.index(Var::U(k, i)) {
+                    Some(j) => x[j],
+                    None => problem.initial.u[i],
+                };
+            }
+            node.update(&problem.system, un);
+        }
+        for (k, tn) in self.tau.iter_mut().enumerate() {
+            for (i, v) in tn.iter_mut().enumerate() {
+                *v = x[layout.index(Var::Tau(k, i)).expect("torques are variables")];
+            }
+        }
+        self.term_cache = OnceLock::new();
+    }
+
     /// The torques of a trajectory alone (no nodes): what criteria of the torques read.
     pub fn of_torques(dt: f64, tau: Vec<Vec<f64>>) -> Self {
         Iterate {

@@ -550,12 +550,19 @@ impl Transcription {
     /// Residuals of every constraint row at the iterate (g(x) - rhs), unscaled.
     pub fn constraint_residuals(&self, it: &Iterate) -> Vec<f64> {
         let mut g = vec![0.0; self.constraint_count];
+        self.residuals_into(it, &mut g);
+        g
+    }
+
+    /// [`Transcription::constraint_residuals`] written into `g` (one entry per row).
+    fn residuals_into(&self, it: &Iterate, g: &mut [f64]) {
         for rows in &self.dynamics_rows {
-            let value = self
-                .dynamics
-                .value(&rows.term, &it.around(rows.node, &rows.term));
-            for i in 0..value.len() {
-                g[rows.first_row + i] = value[i] - rows.rhs[i];
+            let d = rows.rhs.len();
+            let out = &mut g[rows.first_row..rows.first_row + d];
+            self.dynamics
+                .value_into(&rows.term, &it.around(rows.node, &rows.term), out);
+            for (v, r) in out.iter_mut().zip(rows.rhs.iter()) {
+                *v -= r;
             }
         }
         match &self.final_rows {
@@ -604,8 +611,7 @@ impl Transcription {
                 rr.body,
             );
         }
-        super::custom::residuals(&self.problem, &self.custom_rows, it, &mut g);
-        g
+        super::custom::residuals(&self.problem, &self.custom_rows, it, g);
     }
 
     /// The largest violation of the path constraints along the trajectory (0: all hold).
@@ -711,28 +717,34 @@ impl Transcription {
     /// Emits (row, variable, value) of every Jacobian entry in a fixed order.
     fn emit_jacobian(&self, it: &Iterate, emit: &mut dyn FnMut(usize, Var, f64)) {
         let n = self.layout.intervals;
-        for rows in &self.dynamics_rows {
-            let e = self
-                .dynamics
-                .evaluate(&rows.term, &it.around(rows.node, &rows.term));
-            let d = e.value.len();
-            for (z, block) in &e.du {
-                let m = (rows.node as isize + z) as usize;
-                for i in 0..d {
-                    for j in 0..d {
-                        if self.coupling.on_one_root_path(i, j) {
-                            emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
+        thread_local! {
+            /// The blocks de_n/du_{n+z}, z = -1, 0, 1, reused from row to row.
+            static BLOCKS: std::cell::RefCell<[DMatrix<f64>; 3]> =
+                std::cell::RefCell::new(std::array::from_fn(|_| DMatrix::zeros(0, 0)));
+        }
+        BLOCKS.with_borrow_mut(|blocks| {
+            for rows in &self.dynamics_rows {
+                let at = it.around(rows.node, &rows.term);
+                self.dynamics.du_blocks_into(&rows.term, &at, blocks);
+                let d = rows.rhs.len();
+                for z in rows.term.node_offsets() {
+                    let (m, block) = ((rows.node as isize + z) as usize, &blocks[(z + 1) as usize]);
+                    for i in 0..d {
+                        for j in 0..d {
+                            if self.coupling.on_one_root_path(i, j) {
+                                emit(rows.first_row + i, Var::U(m, j), block[(i, j)]);
+                            }
                         }
                     }
                 }
-            }
-            for &(z, b) in &e.dtau {
-                let m = (rows.node as isize + z) as usize;
-                for i in 0..d {
-                    emit(rows.first_row + i, Var::Tau(m, i), b);
+                for &(z, b) in &rows.term.torque {
+                    let m = (rows.node as isize + z) as usize;
+                    for i in 0..d {
+                        emit(rows.first_row + i, Var::Tau(m, i), b);
+                    }
                 }
             }
-        }
+        });
         match &self.final_rows {
             FinalRows::None => {}
             FinalRows::Linear {
@@ -758,10 +770,14 @@ impl Transcription {
             }
             FinalRows::Points { targets, .. } => {
                 for t in targets {
-                    let jac = t.point.jacobian(&it.nodes[n]);
+                    let node = &it.nodes[n];
                     for (r, &c) in t.components.iter().enumerate() {
-                        for j in 0..jac.ncols() {
-                            emit(t.first_row + r, Var::U(n, j), jac[(c, j)]);
+                        for j in 0..node.dofs() {
+                            emit(
+                                t.first_row + r,
+                                Var::U(n, j),
+                                t.point.jacobian_entry(node, c, j),
+                            );
                         }
                     }
                 }
@@ -804,29 +820,62 @@ impl Transcription {
         if self.rotation_rows.is_empty() {
             return;
         }
+        /// w_n, the step sums s_n, and the d x d block and nq x d product of one step.
+        type Work = (
+            Vec<DVector<f64>>,
+            Vec<DVector<f64>>,
+            DMatrix<f64>,
+            DMatrix<f64>,
+        );
+        thread_local! {
+            static WORK: std::cell::RefCell<Work> = std::cell::RefCell::new((
+                Vec::new(),
+                Vec::new(),
+                DMatrix::zeros(0, 0),
+                DMatrix::zeros(0, 0),
+            ));
+        }
         let n = self.layout.intervals;
-        let nq = it.nodes[0].q.len();
-        let mut w = vec![DVector::<f64>::zeros(nq); n + 1];
-        let mut cross = vec![DVector::<f64>::zeros(nq); n];
-        for rr in &self.rotation_rows {
-            let l = lambda[rr.row];
-            for c in rotation_steps::directors(rr.body) {
-                w[rr.node][c] += l * it.nodes[rr.node + 1].q[c];
-                w[rr.node + 1][c] += l * it.nodes[rr.node].q[c];
-                cross[rr.node][c] += l;
+        let (nq, d) = (it.nodes[0].q.len(), self.layout.dofs);
+        WORK.with_borrow_mut(|(w, cross, block, scaled)| {
+            for (list, len) in [(&mut *w, n + 1), (&mut *cross, n)] {
+                list.resize_with(len, || DVector::zeros(nq));
+                for v in list.iter_mut() {
+                    if v.len() != nq {
+                        *v = DVector::zeros(nq);
+                    }
+                    v.fill(0.0);
+                }
             }
-        }
-        for (node, wn) in w.iter().enumerate() {
-            let block = it.nodes[node].hessian_contracted(wn);
-            add_u_block(sink, node, node, &block, 1.0);
-        }
-        for (node, s) in cross.iter().enumerate() {
-            let scaled = DMatrix::from_fn(nq, self.layout.dofs, |c, k| {
-                s[c] * it.nodes[node + 1].jacobian[(c, k)]
-            });
-            let block = it.nodes[node].jacobian.tr_mul(&scaled);
-            add_u_block(sink, node, node + 1, &block, 1.0);
-        }
+            for rr in &self.rotation_rows {
+                let l = lambda[rr.row];
+                for c in rotation_steps::directors(rr.body) {
+                    w[rr.node][c] += l * it.nodes[rr.node + 1].q[c];
+                    w[rr.node + 1][c] += l * it.nodes[rr.node].q[c];
+                    cross[rr.node][c] += l;
+                }
+            }
+            for (node, wn) in w.iter().enumerate() {
+                it.nodes[node].hessian_contracted_into(wn, block);
+                add_u_block(sink, node, node, block, 1.0);
+            }
+            if scaled.shape() != (nq, d) {
+                *scaled = DMatrix::zeros(nq, d);
+            }
+            if block.shape() != (d, d) {
+                *block = DMatrix::zeros(d, d);
+            }
+            for (node, s) in cross.iter().enumerate() {
+                let next = &it.nodes[node + 1].jacobian;
+                for k in 0..d {
+                    for c in 0..nq {
+                        scaled[(c, k)] = s[c] * next[(c, k)];
+                    }
+                }
+                it.nodes[node].jacobian.tr_mul_to(scaled, block);
+                add_u_block(sink, node, node + 1, block, 1.0);
+            }
+        });
     }
 
     /// Adds sigma Hess J + sum_r lambda_r Hess g_r (both unscaled) to the sink.
@@ -850,19 +899,7 @@ impl Transcription {
         }
         // Every other term below but the custom rows couples root paths only.
         let sink = &mut self.masked(all, TermCoupling::RootPaths);
-        for rows in &self.dynamics_rows {
-            let d = self.layout.dofs;
-            let mu = DVector::from_column_slice(&lambda[rows.first_row..rows.first_row + d]);
-            let at = it.around(rows.node, &rows.term);
-            for ((z1, z2), block) in
-                self.dynamics
-                    .hessian(&self.problem.system, &rows.term, &at, &mu)
-            {
-                let n1 = (rows.node as isize + z1) as usize;
-                let n2 = (rows.node as isize + z2) as usize;
-                add_u_block(sink, n1, n2, &block, 1.0);
-            }
-        }
+        self.add_dynamics_hessian(it, lambda, sink);
         if let FinalRows::Linear {
             rows,
             trace,
@@ -876,15 +913,21 @@ impl Transcription {
             add_u_block(sink, n, n, &block, 1.0);
         }
         if let FinalRows::Points { targets, .. } = &self.final_rows {
-            let n = self.layout.intervals;
-            for t in targets {
-                let mut w = Vector3::zeros();
-                for (r, &c) in t.components.iter().enumerate() {
-                    w[c] = lambda[t.first_row + r];
-                }
-                let block = t.point.hessian_contracted(&it.nodes[n], &w);
-                add_u_block(sink, n, n, &block, 1.0);
+            thread_local! {
+                static BLOCK: std::cell::RefCell<DMatrix<f64>> =
+                    std::cell::RefCell::new(DMatrix::zeros(0, 0));
             }
+            let n = self.layout.intervals;
+            BLOCK.with_borrow_mut(|block| {
+                for t in targets {
+                    let mut w = Vector3::zeros();
+                    for (r, &c) in t.components.iter().enumerate() {
+                        w[c] = lambda[t.first_row + r];
+                    }
+                    t.point.hessian_contracted_into(&it.nodes[n], &w, block);
+                    add_u_block(sink, n, n, block, 1.0);
+                }
+            });
         }
         for pr in &self.path_rows {
             let pc = &self.problem.path_constraints[pr.constraint];
@@ -895,6 +938,35 @@ impl Transcription {
         }
         self.add_rotation_hessian(it, lambda, sink);
         super::custom::add_hessian(&self.problem, &self.custom_rows, it, lambda, all);
+    }
+
+    /// sum_rows lambda_r Hess c_r of the dynamics rows (DEL and momentum targets), each
+    /// row's blocks in storage reused from row to row and call to call.
+    fn add_dynamics_hessian(&self, it: &Iterate, lambda: &[f64], sink: &mut dyn HessianSink) {
+        /// The row's multipliers and its Hessian blocks.
+        type Work = (DVector<f64>, Vec<((isize, isize), DMatrix<f64>)>);
+        thread_local! {
+            static WORK: std::cell::RefCell<Work> =
+                std::cell::RefCell::new((DVector::zeros(0), Vec::new()));
+        }
+        WORK.with_borrow_mut(|(mu, blocks)| {
+            let d = self.layout.dofs;
+            for rows in &self.dynamics_rows {
+                if mu.len() != d {
+                    *mu = DVector::zeros(d);
+                }
+                mu.copy_from_slice(&lambda[rows.first_row..rows.first_row + d]);
+                let at = it.around(rows.node, &rows.term);
+                let k =
+                    self.dynamics
+                        .hessian_into(&self.problem.system, &rows.term, &at, mu, blocks);
+                for ((z1, z2), block) in &blocks[..k] {
+                    let n1 = (rows.node as isize + z1) as usize;
+                    let n2 = (rows.node as isize + z2) as usize;
+                    add_u_block(sink, n1, n2, block, 1.0);
+                }
+            }
+        });
     }
 
     /// `sink` restricted to the pairs of joint coordinates that `coupling` allows;
@@ -911,21 +983,37 @@ impl Transcription {
         }
     }
 
+    /// The iterate at x, computed once per new x: the cached one is moved to x in place
+    /// ([`Iterate::update_from_x`]), so a callback at a new x allocates nothing here.
     fn cached(&mut self, x: &[f64]) -> &Iterate {
-        let fresh = match &self.cache {
-            Some((cx, _)) => cx.as_slice() != x,
-            None => true,
-        };
-        if fresh {
-            let it = self.iterate(x);
-            if it.nodes.iter().all(|n| n.q.iter().all(|v| v.is_finite()))
-                && x.iter().all(|v| v.is_finite())
-            {
-                self.last_good = Some(x.to_vec());
+        match &mut self.cache {
+            Some((cx, _)) if cx.as_slice() == x => {}
+            Some((cx, it)) => {
+                cx.copy_from_slice(x);
+                it.update_from_x(&self.problem, &self.layout, x);
+                self.note_if_good(x);
             }
-            self.cache = Some((x.to_vec(), it));
+            None => {
+                self.cache = Some((x.to_vec(), self.iterate(x)));
+                self.note_if_good(x);
+            }
         }
         &self.cache.as_ref().expect("filled above").1
+    }
+
+    /// Keeps x as the last good point when it and the cached iterate's q are finite.
+    fn note_if_good(&mut self, x: &[f64]) {
+        let Some((_, it)) = &self.cache else {
+            return;
+        };
+        if it.nodes.iter().all(|n| n.q.iter().all(|v| v.is_finite()))
+            && x.iter().all(|v| v.is_finite())
+        {
+            match &mut self.last_good {
+                Some(good) => good.copy_from_slice(x),
+                None => self.last_good = Some(x.to_vec()),
+            }
+        }
     }
 }
 
@@ -1176,10 +1264,7 @@ impl Problem for Transcription {
     fn constraints(&mut self, x: &[f64], _new_x: bool, g: &mut [f64]) -> bool {
         self.cached(x);
         let it = &self.cache.as_ref().expect("cached").1;
-        let r = self.constraint_residuals(it);
-        for (i, v) in r.iter().enumerate() {
-            g[i] = *v;
-        }
+        self.residuals_into(it, g);
         true
     }
 

@@ -7,7 +7,6 @@
 //!   with V_a = Pi_a - (d_a Mr) w and w^T (d_a d_b Mr) w = 2 D^3F\[w\]\[M s\]_ab + 2 Ds_a^T M Ds_b
 //!   (the last two only for a, b in u_n).
 use super::{Context, CostTerm};
-use crate::mechanics::nodal::third_derivative_contracted;
 use crate::mechanics::NodalKinematics;
 use crate::ocp::iterate::{momentum_term, Iterate};
 use crate::ocp::variables::{GradientSink, HessianSink, Var};
@@ -141,7 +140,7 @@ impl CostTerm for MinKineticEnergy {
             // Hessian of w . pi with w held fixed (the momentum term's own curvature).
             let term = momentum_term(n, it.dt);
             let at = it.around(n, &term);
-            let offsets: Vec<isize> = term.node_offsets();
+            let offsets: Vec<isize> = term.node_offsets().collect();
             let slot = |z: isize| offsets.iter().position(|&o| o == z).expect("offset") * d;
             for ((z1, z2), block) in ctx.dynamics.hessian(ctx.system, &term, &at, &l.w) {
                 let (r, c) = (slot(z1), slot(z2));
@@ -157,8 +156,7 @@ impl CostTerm for MinKineticEnergy {
             let m = &ctx.dynamics.mass;
             let s = &node.jacobian * &l.w;
             let ds = node.hessian_times(&l.w);
-            let third =
-                third_derivative_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
+            let third = node.third_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
             let curv = third + ds.tr_mul(&scale_rows(m, ds.clone()));
             let mut sub = h.view_mut((l.own, l.own), (d, d));
             sub -= &curv;
