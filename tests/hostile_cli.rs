@@ -344,3 +344,112 @@ fn a_closed_stdout_and_stderr_lose_the_text_not_the_run() {
         );
     }
 }
+
+/// The muscle-driven index finger with `(from, to)` text replacements applied (each once).
+fn muscle_finger(replacements: &[(&str, &str)]) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/index_finger_muscles.toml");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    for (from, to) in replacements {
+        assert!(text.contains(from), "the scenario has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+/// A muscle-driven solve exits with the torque-driven solve's codes: a problem that
+/// cannot be posed (a scale outside the representable range, a transcription the joints'
+/// bounds rule out) is bad input, exit 1, located at its field with the fix (it was exit 8,
+/// an evaluation error); a solve that fails exits with its Ipopt status (5 at the
+/// iteration limit) and writes its last iterate.
+#[test]
+fn muscle_driven_failures_exit_with_the_torque_driven_codes() {
+    let dir = fresh("muscle_exit_codes");
+    let cases = [
+        (
+            muscle_finger(&[("density = 1100.0", "density = 1e150")]),
+            "bodies[0].density",
+            "1e150",
+            "the reference torque is ",
+        ),
+        (
+            muscle_finger(&[
+                ("bounds_deg = [-45.0, 45.0]", "bounds_deg = [-45.0, 190.0]"),
+                (
+                    "starts = 1\n",
+                    "starts = 1\ntranscription = \"redundant\"\n",
+                ),
+            ]),
+            "solver.transcription",
+            "\"redundant\"",
+            "the redundant transcription of a muscle-driven problem reads the joint angles",
+        ),
+    ];
+    for (k, (text, field, value, what)) in cases.iter().enumerate() {
+        let file = format!("m{k}.toml");
+        std::fs::write(dir.join(&file), text).unwrap();
+        let at = text.find(value).expect("the value is in the text");
+        let line = text[..at].matches('\n').count() + 1;
+        let column = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
+        for criterion in [None, Some("min_activation")] {
+            let mut cmd = vec!["solve", &file, "--quiet", "--intervals", "10", "--out", "o"];
+            cmd.extend(criterion.map(|c| ["--criterion", c]).into_iter().flatten());
+            let o = run_in(&dir, &cmd);
+            let e = err(&o);
+            assert_eq!(code(&o), Some(1), "{cmd:?}: {e}");
+            assert!(
+                e.contains(&format!("{file}:{line}:{column}: field `{field}`: {what}"))
+                    && e.contains("(fix: "),
+                "{cmd:?}: expected {file}:{line}:{column}, `{field}` and a fix: {e}"
+            );
+        }
+    }
+    // compare: the torque-driven skeleton solves (min_effort), the muscle criterion is bad
+    // input; exit 1 as a torque-driven comparison with a criterion that cannot be posed.
+    let o = run_in(
+        &dir,
+        &[
+            "compare",
+            "m1.toml",
+            "--criteria",
+            "min_effort,min_excitation",
+            "--quiet",
+            "--intervals",
+            "10",
+            "--out",
+            "c",
+        ],
+    );
+    let e = err(&o);
+    assert_eq!(code(&o), Some(1), "{e}");
+    assert!(
+        e.contains("error: min_excitation: m1.toml:") && e.contains("`solver.transcription`"),
+        "{e}"
+    );
+    // A solve that stops at Ipopt's iteration limit: exit 5, its iterate written.
+    let file = "max_iter.toml";
+    std::fs::write(
+        dir.join(file),
+        muscle_finger(&[("max_iter = 3000", "max_iter = 2")]),
+    )
+    .unwrap();
+    let o = run_in(
+        &dir,
+        &[
+            "solve",
+            file,
+            "--quiet",
+            "--intervals",
+            "10",
+            "--out",
+            "limit",
+        ],
+    );
+    assert_eq!(code(&o), Some(5), "{}", err(&o));
+    let written = std::fs::read_to_string(dir.join("limit/solution.json")).unwrap();
+    assert!(
+        written.contains("Maximum_Iterations_Exceeded"),
+        "{}",
+        &written[..written.len().min(400)]
+    );
+}

@@ -74,14 +74,18 @@ pub fn is_compared(name: &str) -> bool {
     COMPARED.iter().any(|c| c.0 == name)
 }
 
-/// Solves and writes DIR/solution.json and trajectory.csv; returns the file written.
+/// Solves and writes DIR/solution.json and trajectory.csv; returns the file written. An
+/// error is (exit code, message) with the codes of the torque-driven solve: a problem that
+/// cannot be posed or an option Ipopt refuses is bad input (1, located in the file), another
+/// Ipopt error and a file that cannot be written 9. A solve that fails (a non-finite
+/// evaluation included) is no error: it writes its last point, and its status gives the code.
 pub fn solve_and_write(
     s: &Scenario,
     p: &MuscleDrivenProblem,
     dir: &Path,
     label: &str,
     quiet: bool,
-) -> Result<(MuscleSolution, SolutionFile), String> {
+) -> Result<(MuscleSolution, SolutionFile), (u8, String)> {
     let mut progress = Progress::new(label, quiet);
     let result = solve_muscle_driven_with(
         p,
@@ -91,15 +95,12 @@ pub fn solve_and_write(
         &mut |r| progress.update(0, r),
     );
     progress.finish();
-    let sol = result.map_err(|e| match e {
-        dmocc::ocp::solve::SolveError::Problem(p) => {
-            super::output::problem_error(s, &p.to_string())
-        }
-        e => format!("{}: {e}", s.file),
-    })?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let sol = result.map_err(|e| super::output::solve_error(s, &e))?;
+    let other = |e: String| (exit::OTHER, e);
+    std::fs::create_dir_all(dir)
+        .map_err(|e| other(format!("{}: cannot create: {e}", dir.display())))?;
     let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| other(e.to_string()))?;
     let mut file = SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res)
         .with_report(
             &p.base,
@@ -111,9 +112,9 @@ pub fn solve_and_write(
     // The name the folder, the summary line and the report use.
     file.criterion = label.to_string();
     file.write(&dir.join("solution.json"))
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| other(e.to_string()))?;
     write_trajectory_csv(&dir.join("trajectory.csv"), s, &sol.solution.trajectory)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| other(e.to_string()))?;
     Ok((sol, file))
 }
 
@@ -144,6 +145,14 @@ fn summary(label: &str, sol: &MuscleSolution) {
     );
     for w in &sol.solution.quality.warnings {
         say_err!("warning: {label}: {w}");
+    }
+}
+
+/// The line of a solve stopped by a callback that failed (a non-finite value): exit 8,
+/// as in the torque-driven solve.
+fn evaluation_error(label: &str, sol: &MuscleSolution) {
+    if let Some(e) = &sol.solution.error {
+        say_err!("error: {label}: evaluation failed: {e}; wrote the last point evaluated");
     }
 }
 
@@ -182,11 +191,12 @@ pub fn solve(
         Ok((sol, _)) => {
             summary(&name, &sol);
             say!("  wrote {}/solution.json and trajectory.csv", dir.display());
+            evaluation_error(&s.file, &sol);
             status_code(sol.solution.status)
         }
-        Err(e) => {
+        Err((code, e)) => {
             say_err!("error: {e}");
-            exit::EVALUATION
+            code
         }
     }
 }
@@ -292,9 +302,13 @@ pub fn compare(
             progress.update(k, r)
         });
         progress.finish();
-        match result.map_err(|e| e.to_string()).and_then(|sol| {
-            super::output::write_solution(&dir.join(name), &t, &sol).map(|f| (sol, f))
-        }) {
+        match result
+            .map_err(|e| super::output::solve_error(&t, &e))
+            .and_then(|sol| {
+                super::output::write_solution(&dir.join(name), &t, &sol)
+                    .map(|f| (sol, f))
+                    .map_err(|e| (exit::OTHER, e))
+            }) {
             Ok((sol, f)) => {
                 say!(
                     "{name:<38} {:<20} objective {:>14.8e}  iterations {:>4}  time {:>7.3} s  (torque-driven)",
@@ -303,12 +317,17 @@ pub fn compare(
                     sol.iterations,
                     sol.solve_seconds
                 );
+                if let Some(e) = &sol.error {
+                    say_err!(
+                        "error: {name}: evaluation failed: {e}; wrote the last point evaluated"
+                    );
+                }
                 worst = worst.max(status_code(sol.status));
                 files.push(f);
             }
-            Err(e) => {
+            Err((code, e)) => {
                 say_err!("error: {name}: {e}");
-                worst = worst.max(exit::EVALUATION);
+                worst = worst.max(code);
             }
         }
     }
@@ -320,12 +339,13 @@ pub fn compare(
         match solve_and_write(s, &q, &dir.join(name), name, quiet) {
             Ok((sol, f)) => {
                 summary(name, &sol);
+                evaluation_error(name, &sol);
                 worst = worst.max(status_code(sol.solution.status));
                 files.push(f);
             }
-            Err(e) => {
+            Err((code, e)) => {
                 say_err!("error: {name}: {e}");
-                worst = worst.max(exit::EVALUATION);
+                worst = worst.max(code);
             }
         }
     }
