@@ -135,3 +135,63 @@ fn the_scaled_rows_at_the_start_unscale_to_the_residuals() {
     let delta = -lower[step_first].as_f64().unwrap();
     assert!(close(delta, 30f64.to_radians(), 1e-15), "{delta}");
 }
+
+/// `--write-nlp` writes the reduced transcription's NLP only (the one the CasADi peer
+/// builds): with `solver.transcription` redundant or multipliers it is a bad command line
+/// (exit 2), located at the field with the fix, before anything is written or solved.
+#[test]
+fn another_transcription_is_refused_with_the_field_and_the_fix() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_write_nlp_refused");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = |name: &str| {
+        std::fs::read_to_string(format!(
+            "{}/scenarios/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap()
+    };
+    let multipliers = scenario("index_finger").replacen(
+        "[solver]\n",
+        "[solver]\ntranscription = \"multipliers\"\n",
+        1,
+    );
+    for (file, text, kind) in [
+        (
+            "redundant.toml",
+            scenario("free_body_reorientation"),
+            "redundant",
+        ),
+        ("multipliers.toml", multipliers, "multipliers"),
+    ] {
+        let value = format!("transcription = \"{kind}\"");
+        let at = text.find(&value).expect("the file sets the transcription") + 16;
+        let line = text[..at].matches('\n').count() + 1;
+        let column = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
+        let path = dir.join(file);
+        std::fs::write(&path, &text).unwrap();
+        let out_dir = dir.join(format!("out_{kind}"));
+        let out = Command::new(EXE)
+            .arg("solve")
+            .arg(&path)
+            .args(["--intervals", "8", "--write-nlp", "--quiet", "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{kind}: {e}");
+        let at = format!(
+            "{}:{line}:{column}: field `solver.transcription`",
+            path.display()
+        );
+        assert!(e.contains(&at), "{kind}: expected {at}: {e}");
+        assert!(
+            e.contains(&format!("transcription = \"{kind}\""))
+                && e.contains(
+                    "--write-nlp writes the reduced NLP only; set transcription = \"reduced\" or drop --write-nlp"
+                ),
+            "{kind}: {e}"
+        );
+        assert!(!out_dir.exists(), "{kind}: nothing is written");
+    }
+}

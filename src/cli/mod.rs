@@ -89,7 +89,8 @@ Exit status:
      field of the scenario or gives it a value it cannot take): the message names file,
      line, column, field and fix
   2  bad command line (unknown option, --starts 0, --intervals 1, an unknown --criterion
-     or --linear-solver, a --vary that is not PATH=V1,V2,... or PATH=A:B:K)
+     or --linear-solver, a --vary that is not PATH=V1,V2,... or PATH=A:B:K, --write-nlp
+     with a solver.transcription other than \"reduced\")
   3  Solved_To_Acceptable_Level
   4  Infeasible_Problem_Detected
   5  Maximum_Iterations_Exceeded / Maximum_CpuTime_Exceeded

@@ -3,7 +3,8 @@
 //! against it row by row.
 //!
 //! The NLP is the one [`dmocc::ocp::solve`] builds for the reduced transcription (the
-//! lifted form for a rest-node jerk term), wrapped by [`dmocc::ipopt::Scaled`]: variables
+//! lifted form for a rest-node jerk term; another `solver.transcription` is refused, see
+//! [`refusal`]), wrapped by [`dmocc::ipopt::Scaled`]: variables
 //! x~ = d x, objective s_f J(x), rows s_r g_r(x). The file holds the factors (s_f, s_r, d),
 //! the transcription's [`dmocc::ocp::ScalingFactors`], the scaled start x~_0, the scaled
 //! bounds, f~(x~_0), g~(x~_0), the number of Jacobian and Hessian nonzeros, the row groups
@@ -11,9 +12,37 @@
 //! `--write-timings` writes DIR/timings.json: the solve's time and its callbacks' times.
 use super::exit;
 use dmocc::ipopt::{self, Problem};
+use dmocc::ocp::solve::TranscriptionKind;
 use dmocc::ocp::{Iterate, Transcription};
 use serde_json::{json, Value};
 use std::path::Path;
+
+/// Why `--write-nlp` is refused on `s` (a bad command line, exit 2): the file holds the
+/// reduced transcription's NLP (the one the CasADi peer builds), and `s` solves another
+/// (`solver.transcription` redundant or multipliers). The message is located in the file.
+pub fn refusal(s: &dmocc::scenario::Scenario) -> Option<String> {
+    let kind = match s.options.transcription {
+        TranscriptionKind::Reduced => return None,
+        TranscriptionKind::Redundant => "redundant",
+        TranscriptionKind::Multipliers => "multipliers",
+    };
+    let e = dmocc::scenario::ScenarioError::invalid(
+        s.file.clone(),
+        "solver.transcription",
+        format!(
+            "transcription = \"{kind}\" solves another NLP, and --write-nlp writes the reduced NLP only; set transcription = \"reduced\" or drop --write-nlp"
+        ),
+    );
+    Some(
+        match dmocc::scenario::input::read_text(
+            Path::new(&s.file),
+            dmocc::scenario::input::SCENARIO_LIMIT,
+        ) {
+            Ok(text) => e.located(&text).to_string(),
+            Err(_) => e.to_string(),
+        },
+    )
+}
 
 /// Writes DIR/nlp_start.json for the scenario's problem from `guess`.
 pub fn write_nlp(

@@ -29,7 +29,7 @@ pub struct SolveArgs {
     write_guess: bool,
     /// Also write the scaled NLP as Ipopt is handed it at the start (factors, bounds,
     /// x_0, f(x_0), g(x_0), options) as DIR/nlp_start.json, for the CasADi peer
-    /// (benches/peer; torque-driven scenarios).
+    /// (benches/peer; torque-driven scenarios, transcription = "reduced").
     #[arg(long)]
     write_nlp: bool,
     /// Also write the solve's time and the time in each NLP callback as
@@ -111,6 +111,10 @@ pub fn run(a: SolveArgs) -> u8 {
         }
         // A torque criterion on a muscle-driven scenario solves its torque-driven skeleton.
         _ => {}
+    }
+    if let Some(e) = a.write_nlp.then(|| super::peer_nlp::refusal(&s)).flatten() {
+        say_err!("error: {e}");
+        return exit::USAGE;
     }
     let start = match &a.warm_start {
         Some(p) => match warm_start(&s, p) {
