@@ -94,6 +94,19 @@ fn hand(criterion: &str, spherical_wrist: bool) -> OptimalControlProblem {
     scenario::parse(&text, "hand.toml").unwrap().problem
 }
 
+/// The finger, the five-finger hand (world-axis derivatives) and the hand on a spherical
+/// wrist (hyper-dual derivatives), under min_effort on short grids.
+fn three_models() -> [(&'static str, OptimalControlProblem); 3] {
+    [
+        (
+            "index finger",
+            index_finger_problem("min_effort", 8).unwrap(),
+        ),
+        ("five-finger hand", hand("min_effort", false)),
+        ("hand on a spherical wrist", hand("min_effort", true)),
+    ]
+}
+
 fn assert_same_iterate(a: &Iterate, b: &Iterate, label: &str) {
     assert_eq!(a.u, b.u, "{label}: u");
     assert_eq!(a.tau, b.tau, "{label}: tau");
@@ -106,14 +119,7 @@ fn assert_same_iterate(a: &Iterate, b: &Iterate, label: &str) {
 
 #[test]
 fn an_iterate_moved_in_place_equals_one_built_afresh() {
-    let cases = [
-        (
-            "index finger",
-            index_finger_problem("min_effort", 8).unwrap(),
-        ),
-        ("five-finger hand", hand("min_effort", false)),
-        ("hand on a spherical wrist", hand("min_effort", true)),
-    ];
+    let cases = three_models();
     for (label, problem) in cases {
         let nlp = Transcription::new(problem.clone(), &default_guess(&problem)).unwrap();
         let (xa, xb) = two_points(&nlp);
@@ -130,14 +136,7 @@ fn an_iterate_moved_in_place_equals_one_built_afresh() {
 
 #[test]
 fn in_place_dynamics_evaluations_equal_the_allocating_ones_to_the_bit() {
-    let cases = [
-        (
-            "index finger",
-            index_finger_problem("min_effort", 8).unwrap(),
-        ),
-        ("five-finger hand", hand("min_effort", false)),
-        ("hand on a spherical wrist", hand("min_effort", true)),
-    ];
+    let cases = three_models();
     for (label, problem) in cases {
         let nlp = Transcription::new(problem.clone(), &default_guess(&problem)).unwrap();
         let (_, xb) = two_points(&nlp);

@@ -18,6 +18,7 @@
 //! f^- = f^+ = - C (u_b - u_a)/2.
 use super::nodal::NodalKinematics;
 use super::system::MultibodySystem;
+use super::tree_derivatives::zeroed;
 use nalgebra::{DMatrix, DVector};
 
 /// One reduced discrete quantity e_n (d values), as coefficients on the neighbouring
@@ -314,13 +315,10 @@ impl ReducedDynamics {
             self.bracket_into(term, at, y);
             for z in term.node_offsets() {
                 let block = &mut blocks[(z + 1) as usize];
-                if block.shape() != (d, d) {
-                    *block = DMatrix::zeros(d, d);
-                }
                 if z == 0 {
                     own.hessian_contracted_into(y, block);
                 } else {
-                    block.fill(0.0);
+                    zeroed(block, d);
                 }
                 for &(zz, alpha) in &term.mass {
                     if zz == z {

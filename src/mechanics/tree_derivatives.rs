@@ -362,10 +362,7 @@ impl TreeAxes {
         out: &mut DMatrix<f64>,
     ) {
         let d = tree.parent.len();
-        if out.shape() != (d, d) {
-            *out = DMatrix::zeros(d, d);
-        }
-        out.fill(0.0);
+        zeroed(out, d);
         OUTER_SCRATCH.with_borrow_mut(|sums| {
             self.outer_sums_into(tree, q, y, sums);
             for j in 0..d {
@@ -468,10 +465,7 @@ impl TreeAxes {
         out: &mut DMatrix<f64>,
     ) {
         let d = tree.parent.len();
-        if out.shape() != (d, d) {
-            *out = DMatrix::zeros(d, d);
-        }
-        out.fill(0.0);
+        zeroed(out, d);
         THIRD_SCRATCH.with_borrow_mut(|scratch| {
             let ThirdScratch {
                 outer,
@@ -658,10 +652,7 @@ impl TreeAxes {
         out: &mut DMatrix<f64>,
     ) {
         let d = tree.parent.len();
-        if out.shape() != (d, d) {
-            *out = DMatrix::zeros(d, d);
-        }
-        out.fill(0.0);
+        zeroed(out, d);
         MIXED_SCRATCH.with_borrow_mut(|scratch| {
             let MixedScratch {
                 sums,
@@ -721,6 +712,14 @@ impl TreeAxes {
             }
         });
     }
+}
+
+/// `out` as a d x d matrix of zeros, in its own storage when it has that shape.
+pub(crate) fn zeroed(out: &mut DMatrix<f64>, d: usize) {
+    if out.shape() != (d, d) {
+        *out = DMatrix::zeros(d, d);
+    }
+    out.fill(0.0);
 }
 
 /// The dense reference of [`TreeAxes::mass_product`]: (M P_a)^T P_b.
