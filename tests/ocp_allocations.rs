@@ -70,6 +70,24 @@ fn two_points(nlp: &Transcription) -> (Vec<f64>, Vec<f64>) {
     (xa, xb)
 }
 
+/// The five-finger hand with a spring and a damper on every joint.
+fn sprung_hand() -> OptimalControlProblem {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/five_finger_hand.toml"
+    );
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("intervals = 30", "intervals = 6")
+        .replace(
+            "type = \"revolute\"",
+            "type = \"revolute\"\nstiffness = 0.05\ndamping = 0.002\nrest_deg = 10.0",
+        );
+    let problem = scenario::parse(&text, "sprung_hand.toml").unwrap().problem;
+    assert!(problem.system.springs().is_some(), "the hand has springs");
+    problem
+}
+
 fn hand(criterion: &str, spherical_wrist: bool) -> OptimalControlProblem {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -136,7 +154,8 @@ fn an_iterate_moved_in_place_equals_one_built_afresh() {
 
 #[test]
 fn in_place_dynamics_evaluations_equal_the_allocating_ones_to_the_bit() {
-    let cases = three_models();
+    let mut cases = three_models().to_vec();
+    cases.push(("hand with joint springs and dampers", sprung_hand()));
     for (label, problem) in cases {
         let nlp = Transcription::new(problem.clone(), &default_guess(&problem)).unwrap();
         let (_, xb) = two_points(&nlp);
