@@ -19,7 +19,8 @@ pub struct Iterate {
     pub nodes: Vec<NodalKinematics>,
     /// Per-iterate data that a criterion term computes once and reuses in its value,
     /// gradient and Hessian at this point (filled on first use; see
-    /// [`Iterate::criterion_cache`]). Change `u` or `tau` only through [`Iterate::new`].
+    /// [`Iterate::criterion_cache`]). Change `u` or `tau` only through [`Iterate::new`] or
+    /// [`Iterate::update_from_x`]: both start with an empty cache.
     /// Internal: reached only through [`Iterate::criterion_cache`].
     pub(crate) term_cache: OnceLock<Arc<dyn Any + Send + Sync>>,
 }
