@@ -1,10 +1,11 @@
 //! The per-x work of the reduced transcription reuses its storage: an iterate moved to a
 //! new x in place equals one built afresh, the in-place evaluations of the reduced
-//! dynamics equal the allocating ones (to the bit), and all five callbacks of the torque
+//! dynamics equal whole-matrix evaluations of their formulas (to the bit, with storage
+//! reused across models of different sizes), and all five callbacks of the torque
 //! criteria allocate nothing at a new x once they have run once. Heap allocations are
 //! counted by a counting global allocator in this test binary.
 use dmocc::ipopt::Problem;
-use dmocc::mechanics::{ReducedDynamics, ReducedTerm};
+use dmocc::mechanics::{Neighbourhood, ReducedDynamics, ReducedTerm};
 use dmocc::nalgebra::{DMatrix, DVector};
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
@@ -152,10 +153,103 @@ fn an_iterate_moved_in_place_equals_one_built_afresh() {
     }
 }
 
+/// e_n by whole-vector operations: P_n^T (beta grad V + sum_z alpha_z M q_{n+z}) plus
+/// the spring, damper and torque terms (the reference for the in-place evaluation).
+fn reference_value(dy: &ReducedDynamics, term: &ReducedTerm, at: &Neighbourhood) -> DVector<f64> {
+    let mut y = &dy.potential_gradient * term.gravity;
+    for &(z, alpha) in &term.mass {
+        y += at.node(z).q.component_mul(&dy.mass) * alpha;
+    }
+    let mut value = at.node(0).jacobian.tr_mul(&y);
+    for &(z, kappa) in &term.spring {
+        value += DVector::from_column_slice(at.u(z)).component_mul(&dy.stiffness) * kappa;
+    }
+    value += dy.rest.component_mul(&dy.stiffness) * term.spring_rest;
+    for &(z, c) in &term.damper {
+        value += DVector::from_column_slice(at.u(z)).component_mul(&dy.damping) * c;
+    }
+    for &(z, b) in &term.torque {
+        value += DVector::from_column_slice(at.tau(z)) * b;
+    }
+    value
+}
+
+/// de_n/du_{n+z} by whole-matrix operations: D^2F_n[y] + alpha_0 P_n^T M P_n at z = 0,
+/// alpha_z P_n^T M P_{n+z} otherwise, plus kappa_z K + c_z C.
+fn reference_block(
+    dy: &ReducedDynamics,
+    term: &ReducedTerm,
+    at: &Neighbourhood,
+    z: isize,
+) -> DMatrix<f64> {
+    let own = at.node(0);
+    let mut y = &dy.potential_gradient * term.gravity;
+    for &(zz, alpha) in &term.mass {
+        y += at.node(zz).q.component_mul(&dy.mass) * alpha;
+    }
+    let d = own.dofs();
+    let mut block = if z == 0 {
+        own.hessian_contracted(&y)
+    } else {
+        DMatrix::zeros(d, d)
+    };
+    for &(zz, alpha) in &term.mass {
+        if zz == z {
+            block += own.mass_product(at.node(z), &dy.mass) * alpha;
+        }
+    }
+    for (list, diagonal) in [(&term.spring, &dy.stiffness), (&term.damper, &dy.damping)] {
+        for &(zz, c) in list {
+            if zz == z {
+                block += DMatrix::from_diagonal(diagonal) * c;
+            }
+        }
+    }
+    block
+}
+
+/// The Hessian blocks of mu . e_n by whole-matrix operations (the formulas of
+/// `ReducedDynamics::hessian`'s documentation), in its order.
+fn reference_hessian(
+    dy: &ReducedDynamics,
+    problem: &OptimalControlProblem,
+    term: &ReducedTerm,
+    at: &Neighbourhood,
+    mu: &DVector<f64>,
+) -> Vec<((isize, isize), DMatrix<f64>)> {
+    let own = at.node(0);
+    let mut y = &dy.potential_gradient * term.gravity;
+    for &(z, alpha) in &term.mass {
+        y += at.node(z).q.component_mul(&dy.mass) * alpha;
+    }
+    let ms = (&own.jacobian * mu).component_mul(&dy.mass);
+    let mut centre = own.third_contracted(&problem.system, at.u(0), mu, &y);
+    for &(z, alpha) in &term.mass {
+        if z == 0 {
+            let cross = own.hessian_times_mass_product(mu, own, &dy.mass);
+            centre += (&cross + cross.transpose()) * alpha + own.hessian_contracted(&ms) * alpha;
+        }
+    }
+    let mut blocks = vec![((0, 0), centre)];
+    for &(z, alpha) in term.mass.iter().filter(|m| m.0 != 0) {
+        let mixed = own.hessian_times_mass_product(mu, at.node(z), &dy.mass) * alpha;
+        if z < 0 {
+            blocks.push(((z, 0), mixed.transpose()));
+        } else {
+            blocks.push(((0, z), mixed));
+        }
+        blocks.push(((z, z), at.node(z).hessian_contracted(&ms) * alpha));
+    }
+    blocks
+}
+
 #[test]
-fn in_place_dynamics_evaluations_equal_the_allocating_ones_to_the_bit() {
+fn in_place_dynamics_evaluations_equal_whole_matrix_ones_to_the_bit() {
     let mut cases = three_models().to_vec();
     cases.push(("hand with joint springs and dampers", sprung_hand()));
+    // One set of storage for every model, so that it is reused across sizes.
+    let mut blocks: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(0, 0));
+    let mut hessian = Vec::new();
     for (label, problem) in cases {
         let nlp = Transcription::new(problem.clone(), &default_guess(&problem)).unwrap();
         let (_, xb) = two_points(&nlp);
@@ -168,32 +262,27 @@ fn in_place_dynamics_evaluations_equal_the_allocating_ones_to_the_bit() {
             (ReducedTerm::left_momentum(dt), 0),
             (ReducedTerm::right_momentum(dt), it.intervals()),
         ];
-        let mut blocks: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(0, 0));
-        let mut hessian = Vec::new();
         for (term, n) in &terms {
             let at = it.around(*n, term);
-            let e = dynamics.evaluate(term, &at);
             let mut value = vec![0.0; d];
             dynamics.value_into(term, &at, &mut value);
-            assert_eq!(value, e.value.as_slice(), "{label}: e_n");
+            let reference = reference_value(&dynamics, term, &at);
+            assert_eq!(value, reference.as_slice(), "{label}: e_n");
             dynamics.du_blocks_into(term, &at, &mut blocks);
-            for (z, block) in &e.du {
+            for z in term.node_offsets() {
                 assert_eq!(
-                    &blocks[(z + 1) as usize],
-                    block,
+                    blocks[(z + 1) as usize],
+                    reference_block(&dynamics, term, &at, z),
                     "{label}: de/du at z = {z}"
                 );
             }
             let mu = DVector::from_fn(d, |i, _| 0.3 + 0.1 * i as f64);
-            // Twice, so that the second call reuses the storage of the first.
-            for _ in 0..2 {
-                let k = dynamics.hessian_into(&problem.system, term, &at, &mu, &mut hessian);
-                assert_eq!(
-                    &hessian[..k],
-                    &dynamics.hessian(&problem.system, term, &at, &mu)[..],
-                    "{label}: Hessian blocks"
-                );
-            }
+            let k = dynamics.hessian_into(&problem.system, term, &at, &mu, &mut hessian);
+            assert_eq!(
+                &hessian[..k],
+                &reference_hessian(&dynamics, &problem, term, &at, &mu)[..],
+                "{label}: Hessian blocks"
+            );
         }
     }
 }

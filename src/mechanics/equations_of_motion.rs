@@ -185,15 +185,6 @@ impl ReducedDynamics {
         }
     }
 
-    /// y = sum_z alpha_z M q_{n+z} + beta grad V.
-    fn bracket(&self, term: &ReducedTerm, at: &Neighbourhood) -> DVector<f64> {
-        let mut y = &self.potential_gradient * term.gravity;
-        for &(z, alpha) in &term.mass {
-            y += at.node(z).q.component_mul(&self.mass) * alpha;
-        }
-        y
-    }
-
     /// e_n only (what [`ReducedDynamics::evaluate`] gives as `value`, without the
     /// derivatives).
     pub fn value(&self, term: &ReducedTerm, at: &Neighbourhood) -> DVector<f64> {
@@ -204,8 +195,7 @@ impl ReducedDynamics {
 
     /// e_n written into `out` (d values), allocation-free after the first call on a
     /// thread: e = P_n^T y + the linear terms, y = beta grad V + sum_z alpha_z M q_{n+z} in
-    /// a per-thread buffer (the same operations in the same order as
-    /// [`ReducedDynamics::evaluate`]'s value, so the same numbers to the bit).
+    /// a per-thread buffer.
     pub fn value_into(&self, term: &ReducedTerm, at: &Neighbourhood, out: &mut [f64]) {
         BRACKET.with_borrow_mut(|y| {
             self.bracket_into(term, at, y);
@@ -227,7 +217,7 @@ impl ReducedDynamics {
         });
     }
 
-    /// [`ReducedDynamics::bracket`] into `y`, element by element in the same order.
+    /// y = sum_z alpha_z M q_{n+z} + beta grad V, into `y` (resized to n when needed).
     fn bracket_into(&self, term: &ReducedTerm, at: &Neighbourhood, y: &mut DVector<f64>) {
         let (mass, grad_v) = (self.mass.as_slice(), self.potential_gradient.as_slice());
         if y.len() != mass.len() {
@@ -244,54 +234,18 @@ impl ReducedDynamics {
         }
     }
 
-    /// e_n from the bracket y.
-    fn value_with(&self, term: &ReducedTerm, at: &Neighbourhood, y: &DVector<f64>) -> DVector<f64> {
-        let mut value = at.node(0).jacobian.tr_mul(y);
-        for &(z, kappa) in &term.spring {
-            value += DVector::from_column_slice(at.u(z)).component_mul(&self.stiffness) * kappa;
-        }
-        value += self.rest.component_mul(&self.stiffness) * term.spring_rest;
-        for &(z, c) in &term.damper {
-            value += DVector::from_column_slice(at.u(z)).component_mul(&self.damping) * c;
-        }
-        for &(z, b) in &term.torque {
-            value += DVector::from_column_slice(at.tau(z)) * b;
-        }
-        value
-    }
-
     /// e_n and its derivatives with respect to u_{n+z} and tau_{n+z}.
     ///
     /// de/du_n = D^2F_n\[y\] + alpha_0 P_n^T M P_n (+ kappa_0 K + c_0 C),
     /// de/du_{n+z} = alpha_z P_n^T M P_{n+z} (+ kappa_z K + c_z C), de/dtau_{n+z} = b_z I.
     pub fn evaluate(&self, term: &ReducedTerm, at: &Neighbourhood) -> TermDerivatives {
-        let own = at.node(0);
-        let y = self.bracket(term, at);
-        let value = self.value_with(term, at, &y);
-        let mut du = Vec::new();
-        for z in term.node_offsets() {
-            let mut block = if z == 0 {
-                own.hessian_contracted(&y)
-            } else {
-                DMatrix::zeros(own.dofs(), own.dofs())
-            };
-            for &(zz, alpha) in &term.mass {
-                if zz == z {
-                    block += own.mass_product(at.node(z), &self.mass) * alpha;
-                }
-            }
-            for &(zz, kappa) in &term.spring {
-                if zz == z {
-                    block += DMatrix::from_diagonal(&self.stiffness) * kappa;
-                }
-            }
-            for &(zz, c) in &term.damper {
-                if zz == z {
-                    block += DMatrix::from_diagonal(&self.damping) * c;
-                }
-            }
-            du.push((z, block));
-        }
+        let value = self.value(term, at);
+        let mut blocks: [DMatrix<f64>; 3] = std::array::from_fn(|_| DMatrix::zeros(0, 0));
+        self.du_blocks_into(term, at, &mut blocks);
+        let du = term
+            .node_offsets()
+            .map(|z| (z, std::mem::take(&mut blocks[(z + 1) as usize])))
+            .collect();
         TermDerivatives {
             value,
             du,
@@ -300,7 +254,7 @@ impl ReducedDynamics {
     }
 
     /// The blocks de_n/du_{n+z} of [`ReducedDynamics::evaluate`] written into
-    /// `blocks[z + 1]` for the term's offsets z (each resized to d x d): the same numbers,
+    /// `blocks[z + 1]` for the term's offsets z (each resized to d x d),
     /// allocation-free after the first call on a thread for trees of revolute, universal
     /// and fixed joints. The torque derivatives are the term's `torque` coefficients.
     pub fn du_blocks_into(
@@ -343,10 +297,9 @@ impl ReducedDynamics {
         });
     }
 
-    /// The blocks of [`ReducedDynamics::hessian`], in the same order and to the bit,
-    /// written into `out[..k]` (k returned; entries beyond k keep their storage for the
-    /// next call): allocation-free after the first call on a thread for trees of
-    /// revolute, universal and fixed joints.
+    /// The blocks of [`ReducedDynamics::hessian`] written into `out[..k]` (k returned;
+    /// entries beyond k keep their storage for the next call): allocation-free after the
+    /// first call on a thread for trees of revolute, universal and fixed joints.
     pub fn hessian_into(
         &self,
         system: &MultibodySystem,
@@ -355,15 +308,15 @@ impl ReducedDynamics {
         mu: &DVector<f64>,
         out: &mut Vec<((isize, isize), DMatrix<f64>)>,
     ) -> usize {
-        if term.mass.iter().filter(|m| m.0 != 0).count() > 2 {
-            // More neighbour terms than the DEL and momenta have: the general path.
-            *out = self.hessian(system, term, at, mu);
-            return out.len();
-        }
         let own = at.node(0);
         let d = own.dofs();
+        // Slot 0 is the centre (0, 0); the k-th neighbour term of term.mass has its mixed
+        // block in slot 1 + 2k and its diagonal block (z, z) in slot 2 + 2k.
+        let neighbours = term.mass.iter().filter(|m| m.0 != 0).map(|m| m.0);
+        let keys = std::iter::once((0, 0))
+            .chain(neighbours.flat_map(|z| [if z < 0 { (z, 0) } else { (0, z) }, (z, z)]));
         let mut used = 0;
-        let mut next = |key: (isize, isize)| -> usize {
+        for key in keys {
             if out.len() == used {
                 out.push((key, DMatrix::zeros(d, d)));
             }
@@ -372,16 +325,8 @@ impl ReducedDynamics {
             }
             out[used].0 = key;
             used += 1;
-            used - 1
-        };
-        let centre = next((0, 0));
-        // The (mixed, diagonal) block slots of the neighbours, in the order of term.mass.
-        let mut slots = [usize::MAX; 4];
-        for (k, &(z, _)) in term.mass.iter().filter(|m| m.0 != 0).enumerate() {
-            let key = if z < 0 { (z, 0) } else { (0, z) };
-            slots[2 * k] = next(key);
-            slots[2 * k + 1] = next((z, z));
         }
+        let centre = 0;
         BRACKET.with_borrow_mut(|y| {
             HESSIAN_SCRATCH.with_borrow_mut(|scratch| {
                 let HessianScratch { s, ms, cross, hc } = scratch;
@@ -412,7 +357,7 @@ impl ReducedDynamics {
                     if z == 0 {
                         continue;
                     }
-                    let (mixed, diagonal) = (slots[2 * k], slots[2 * k + 1]);
+                    let (mixed, diagonal) = (1 + 2 * k, 2 + 2 * k);
                     own.hessian_times_mass_product_into(mu, at.node(z), &self.mass, cross);
                     let block = &mut out[mixed].1;
                     for a in 0..d {
@@ -454,33 +399,9 @@ impl ReducedDynamics {
         at: &Neighbourhood,
         mu: &DVector<f64>,
     ) -> Vec<((isize, isize), DMatrix<f64>)> {
-        let own = at.node(0);
-        let y = self.bracket(term, at);
-        let s = &own.jacobian * mu;
-        let ms = s.component_mul(&self.mass);
         let mut blocks = Vec::new();
-        let mut centre = own.third_contracted(system, at.u(0), mu, &y);
-        for &(z, alpha) in &term.mass {
-            if z == 0 {
-                let cross = own.hessian_times_mass_product(mu, own, &self.mass);
-                centre +=
-                    (&cross + cross.transpose()) * alpha + own.hessian_contracted(&ms) * alpha;
-            }
-        }
-        blocks.push(((0, 0), centre));
-        for &(z, alpha) in &term.mass {
-            if z == 0 {
-                continue;
-            }
-            // rows: u_n, cols: u_{n+z}
-            let mixed = own.hessian_times_mass_product(mu, at.node(z), &self.mass) * alpha;
-            if z < 0 {
-                blocks.push(((z, 0), mixed.transpose()));
-            } else {
-                blocks.push(((0, z), mixed));
-            }
-            blocks.push(((z, z), at.node(z).hessian_contracted(&ms) * alpha));
-        }
+        let k = self.hessian_into(system, term, at, mu, &mut blocks);
+        blocks.truncate(k);
         blocks
     }
 }
