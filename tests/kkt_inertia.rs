@@ -405,3 +405,60 @@ fn refactorising_one_pattern_follows_the_values() {
     let r = solve_residual(&s, &second, &mut rng);
     assert!(r < 1e-10, "residual {r:e}");
 }
+
+/// The factorisation reuses its storage (fronts, contribution blocks,
+/// pivots) from call to call on each thread. A sequence of matrices of
+/// different orders and kinds (banded KKT, dense indefinite, permuted
+/// zero-diagonal with 2x2 pivots and delays, singular, then the first one
+/// again) gives, bit for bit, the factor that a thread which has
+/// factorised nothing before computes.
+#[test]
+fn reused_storage_gives_the_factor_of_fresh_storage() {
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let mut matrices = vec![banded_kkt(30, 6, 0.5, 1e-8, &mut rng)];
+    let q = random_orthogonal(12, &mut rng);
+    let d = DMatrix::from_diagonal(&DVector::from_fn(12, |i, _| (i as f64 - 5.5) * 0.7));
+    matrices.push(&q * d * q.transpose());
+    let half = 15;
+    let b = DMatrix::from_fn(half, half, |_, _| rng.random_range(-1.0..1.0));
+    let mut z = DMatrix::zeros(2 * half, 2 * half);
+    z.view_mut((0, half), (half, half)).copy_from(&b);
+    z.view_mut((half, 0), (half, half))
+        .copy_from(&b.transpose());
+    let mut p: Vec<usize> = (0..2 * half).collect();
+    for i in (1..2 * half).rev() {
+        p.swap(i, rng.random_range(0..=i));
+    }
+    matrices.push(DMatrix::from_fn(2 * half, 2 * half, |i, j| z[(p[i], p[j])]));
+    let mut singular = banded_kkt(8, 4, 1.0, 0.0, &mut rng);
+    let last = singular.nrows() - 1;
+    let row = singular.row(last - 1).clone_owned();
+    singular.row_mut(last).copy_from(&row);
+    let col = singular.column(last - 1).clone_owned();
+    singular.column_mut(last).copy_from(&col);
+    matrices.push(singular);
+    matrices.push(matrices[0].clone());
+    let reused: Vec<Outcome> = matrices
+        .iter()
+        .map(|m| factorise(&Sym::from_dense(m), 3.0, 3.0))
+        .collect();
+    assert!(
+        reused[2].two_by_two > 0,
+        "the zero-diagonal matrix needs 2x2 pivots"
+    );
+    assert_eq!(reused[3].iflag, 3, "the singular matrix is reported");
+    for (k, (m, r)) in matrices.iter().zip(&reused).enumerate() {
+        let s = Sym::from_dense(m);
+        let fresh = std::thread::spawn(move || factorise(&s, 3.0, 3.0))
+            .join()
+            .expect("a fresh thread factorises");
+        assert_eq!(
+            (r.iflag, r.ierror),
+            (fresh.iflag, fresh.ierror),
+            "matrix {k}"
+        );
+        assert_eq!(r.iw, fresh.iw, "matrix {k}: IW");
+        let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&r.a), bits(&fresh.a), "matrix {k}: A");
+    }
+}

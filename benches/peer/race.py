@@ -3,6 +3,7 @@
 
     python3 benches/peer/race.py [--cases index_finger:50,100,200,400 two_link_arm five_finger_hand]
                                  [--criteria min_effort,min_jerk] [--repeat 1]
+                                 [--linear-solvers mumps,dmocc]
 
 A case is a scenario name in scenarios/ (or a path), optionally with grids after a colon
 (default: the file's N). For each case, N and criterion:
@@ -57,9 +58,9 @@ def scenario_path(name):
     return os.path.join(ROOT, "scenarios", f"{name}.toml")
 
 
-def dmocc_args(scenario, criterion, n, out):
+def dmocc_args(scenario, criterion, n, out, linear_solver="mumps"):
     args = [DMOCC, "solve", scenario, "--criterion", criterion, "--starts", "1",
-            "--out", out, "--quiet"]
+            "--out", out, "--quiet", "--linear-solver", linear_solver]
     return args + (["--intervals", str(n)] if n else [])
 
 
@@ -72,11 +73,12 @@ def prepare(scenario, criterion, n, out):
             raise SystemExit(f"dmocc wrote no {f} for {scenario} {criterion} N={n}")
 
 
-def run_dmocc(scenario, criterion, n, out):
+def run_dmocc(scenario, criterion, n, out, linear_solver):
     """Runs dmocc; returns (solution dict, whole-process seconds)."""
-    run = os.path.join(out, "run")
+    run = os.path.join(out, f"run_{linear_solver}")
     t0 = time.perf_counter()
-    subprocess.run(dmocc_args(scenario, criterion, n, run) + ["--jobs", "1", "--write-timings"],
+    subprocess.run(dmocc_args(scenario, criterion, n, run, linear_solver)
+                   + ["--jobs", "1", "--write-timings"],
                    check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     with open(os.path.join(run, "solution.json")) as f:
@@ -97,30 +99,62 @@ def run_casadi(scenario, criterion, out):
     return json.loads(r.stdout.strip().splitlines()[-1]), wall
 
 
-def race_cell(scenario, criterion, n, out, repeat, turn):
-    """The best of `repeat` alternating runs of both; returns (dmocc, casadi, turn)."""
+def race_cell(scenario, criterion, n, out, repeat, turn, solvers):
+    """The best of `repeat` alternating runs of dmocc (with each linear solver in
+    `solvers`) and CasADi; returns ({solver: dmocc}, casadi, turn)."""
     prepare(scenario, criterion, n, out)
-    best_d = best_c = None
+    best = {s: None for s in solvers}
+    best_c = None
     for _ in range(repeat):
+        runs = [("casadi", None)] + [("dmocc", s) for s in solvers]
         if turn % 2 == 0:
-            d = run_dmocc(scenario, criterion, n, out)
-            c = run_casadi(scenario, criterion, out)
-        else:
-            c = run_casadi(scenario, criterion, out)
-            d = run_dmocc(scenario, criterion, n, out)
+            runs.reverse()
+        for who, solver in runs:
+            if who == "casadi":
+                c = run_casadi(scenario, criterion, out)
+                if best_c is None or c[0]["solve_seconds"] < best_c[0]["solve_seconds"]:
+                    best_c = c
+            else:
+                d = run_dmocc(scenario, criterion, n, out, solver)
+                b = best[solver]
+                if b is None or d[0]["solve_seconds"] < b[0]["solve_seconds"]:
+                    best[solver] = d
         turn += 1
-        if best_d is None or d[0]["solve_seconds"] < best_d[0]["solve_seconds"]:
-            best_d = d
-        if best_c is None or c[0]["solve_seconds"] < best_c[0]["solve_seconds"]:
-            best_c = c
     with open(os.path.join(out, "nlp_start.json")) as f:
         dump = json.load(f)
-    best_d[0]["nonzeros"] = (dump["jacobian_nonzeros"], dump["hessian_nonzeros"])
-    return best_d, best_c, turn
+    for d in best.values():
+        d[0]["nonzeros"] = (dump["jacobian_nonzeros"], dump["hessian_nonzeros"])
+    return best, best_c, turn
 
 
-def print_table(rows, repeat, version):
-    print(f"dmocc (Debian Ipopt 3.11.9, MUMPS) vs CasADi {version} (bundled Ipopt), "
+def print_solver_table(rows, solvers):
+    """dmocc with each linear solver against MUMPS and CasADi: one line per cell."""
+    head = " | ".join(f"{s}: status, it, solve [s]" for s in solvers)
+    ratios = " | ".join(f"{s} / mumps | {s} / CasADi" for s in solvers if s != "mumps")
+    print(f"\n| scenario | N | criterion | CasADi it, solve [s] | {head} | {ratios} "
+          "| largest rel. diff of J |")
+    print("|---" * (4 + len(solvers) + 2 * sum(s != "mumps" for s in solvers) + 1) + "|")
+    for name, n, criterion, ds, (cs, _) in rows:
+        cells = []
+        for s in solvers:
+            d = ds[s][0]
+            status = "ok" if d["status"] == "Solve_Succeeded" else d["status"]
+            cells.append(f"{status}, {d['iterations']}, {d['solve_seconds']:.3f}")
+        rr = []
+        for s in solvers:
+            if s == "mumps":
+                continue
+            t = ds[s][0]["solve_seconds"]
+            rr.append(f"{t / ds['mumps'][0]['solve_seconds']:.2f}" if "mumps" in ds else "-")
+            rr.append(f"{t / cs['solve_seconds']:.2f}")
+        js = [ds[s][0]["objective"] for s in solvers] + [cs["objective"]]
+        rel = max(abs(a - b) / max(abs(a), abs(b), 1e-300) for a in js for b in js)
+        print(f"| {name} | {n} | {criterion} | {cs['iterations']}, {cs['solve_seconds']:.3f} "
+              f"| {' | '.join(cells)} | {' | '.join(rr)} | {rel:.1e} |")
+
+
+def print_table(rows, repeat, version, solver):
+    print(f"dmocc (Debian Ipopt 3.11.9, linear solver {solver}) vs CasADi {version} (bundled Ipopt), "
           f"{os.cpu_count()} cores, one start, best of {repeat} run(s) per cell\n")
     print("| scenario | N | criterion | dmocc objective | CasADi objective | rel. diff "
           "| start: scaling rel. | start: g~ gap | start: f~ rel. | dmocc it | CasADi it | dmocc solve [s] "
@@ -128,7 +162,8 @@ def print_table(rows, repeat, version):
           "| dmocc process [s] | CasADi process [s] | CasADi build [s] "
           "| Jacobian nnz dmocc/CasADi | Hessian nnz dmocc/CasADi |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for name, n, criterion, (ds, dw), (cs, cw) in rows:
+    for name, n, criterion, dsolvers, (cs, cw) in rows:
+        ds, dw = next(iter(dsolvers.values()))
         jd, jc = ds["objective"], cs["objective"]
         rel = abs(jd - jc) / max(abs(jd), abs(jc), 1e-300)
         flag = "" if rel <= 1e-8 else " (differ)"
@@ -168,7 +203,13 @@ def main():
                     help="the index finger on these grids (as --cases index_finger:N1,N2,..)")
     ap.add_argument("--criteria", default=",".join(CRITERIA))
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell (the best time is kept)")
+    ap.add_argument("--linear-solvers", default="mumps",
+                    help="dmocc's linear solvers to race, e.g. mumps,dmocc (the first one "
+                    "fills the main table; with more than one, a second table compares them)")
     a = ap.parse_args()
+    solvers = a.linear_solvers.split(",")
+    if any(s not in ("mumps", "dmocc") for s in solvers):
+        raise SystemExit(f"--linear-solvers: {a.linear_solvers!r}: expected mumps, dmocc or both")
     if a.n:
         a.cases = ["index_finger:" + ",".join(str(n) for n in a.n)]
     if not os.path.exists(DMOCC):
@@ -183,12 +224,14 @@ def main():
             for criterion in a.criteria.split(","):
                 for n in grid:
                     out = os.path.join(tmp, f"{os.path.basename(name)}_{criterion}_{n}")
-                    d, c, turn = race_cell(scenario, criterion, n, out, a.repeat, turn)
+                    d, c, turn = race_cell(scenario, criterion, n, out, a.repeat, turn, solvers)
                     version = c[0]["casadi"]
                     rows.append((os.path.basename(name).removesuffix(".toml"), c[0]["N"],
                                  criterion, d, c))
                     print(f"  {name} {criterion} N={c[0]['N']} done", file=sys.stderr)
-    print_table(rows, a.repeat, version)
+    print_table(rows, a.repeat, version, solvers[0])
+    if len(solvers) > 1:
+        print_solver_table(rows, solvers)
 
 
 if __name__ == "__main__":

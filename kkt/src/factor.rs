@@ -8,10 +8,12 @@
 //! (rows whose entries in the root front's Schur complement are all below
 //! the zero-pivot threshold) are skipped; their number is `n - rank`.
 
+use std::cell::RefCell;
+
 use crate::ldl::PivotTests;
-use crate::multifrontal::{self, Blocks};
+use crate::multifrontal::{self, Blocks, Buffers};
 use crate::pattern::Triplets;
-use crate::scaling;
+use crate::scaling::{self, Scaling};
 use crate::supernodes::Tree;
 
 /// A factorisation `P S A S P^T = L D L^T`.
@@ -41,11 +43,13 @@ pub fn factorize(t: &Triplets, values: &[f64], order: Vec<usize>, tests: PivotTe
 
 /// Factorises `S A S` on the assembly tree `tree` of the pattern `t`.
 pub fn factorize_on(t: &Triplets, tree: &Tree, values: &[f64], tests: PivotTests) -> Factor {
-    let scale = scaling::equilibrate(t, values);
-    let scaled = scaling::scaled(t, values, &scale);
-    let amax = scaled.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let tiny = tests.absolute.max(tests.relative * amax);
-    let blocks = multifrontal::factorize(tree, &scaled, tests.u, tiny);
+    let mut storage = Storage::default();
+    factorize_in(t, tree, values, tests, &mut storage);
+    let Storage {
+        factor: Buffers { blocks, .. },
+        scaling: Scaling { s: scale, .. },
+        ..
+    } = storage;
     Factor {
         order: blocks.order.clone(),
         static_order: tree.order.clone(),
@@ -55,6 +59,45 @@ pub fn factorize_on(t: &Triplets, tree: &Tree, values: &[f64], tests: PivotTests
         blocks,
         scale,
     }
+}
+
+/// The storage of a factorisation: the equilibration, the scaled values
+/// and the multifrontal buffers; the result is `factor.blocks` with the
+/// scaling `scaling.s`.
+#[derive(Debug, Default)]
+pub struct Storage {
+    /// The equilibration `s`.
+    pub scaling: Scaling,
+    scaled: Vec<f64>,
+    /// The multifrontal buffers and the factor.
+    pub factor: Buffers,
+}
+
+thread_local! {
+    static STORAGE: RefCell<Storage> = RefCell::new(Storage::default());
+}
+
+/// Runs `f` with this thread's factorisation storage (reused between
+/// calls, so a repeated factorisation of one pattern allocates nothing).
+pub fn with_storage<R>(f: impl FnOnce(&mut Storage) -> R) -> R {
+    STORAGE.with(|s| match s.try_borrow_mut() {
+        Ok(mut storage) => f(&mut storage),
+        Err(_) => f(&mut Storage::default()),
+    })
+}
+
+/// Factorises `S A S` on `tree` into `storage`.
+pub fn factorize_in(
+    t: &Triplets,
+    tree: &Tree,
+    values: &[f64],
+    tests: PivotTests,
+    storage: &mut Storage,
+) {
+    scaling::equilibrate_into(t, values, &mut storage.scaling);
+    let amax = scaling::scaled_into(t, values, &storage.scaling.s, &mut storage.scaled);
+    let tiny = tests.absolute.max(tests.relative * amax);
+    multifrontal::factorize_into(tree, &storage.scaled, tests.u, tiny, &mut storage.factor);
 }
 
 impl Factor {

@@ -39,27 +39,17 @@ pub struct Scratch {
     l2: Vec<f64>,
 }
 
-/// A dense frontal matrix with the global index of each row.
-pub struct Front {
+/// A dense frontal matrix (borrowed storage) with the global index of each row.
+pub struct Front<'a> {
     /// Order.
     pub m: usize,
-    /// Column-major entries, `m * m`.
-    pub f: Vec<f64>,
+    /// Column-major entries, `m * m`; only the lower triangle is read.
+    pub f: &'a mut [f64],
     /// Global index of each row.
-    pub index: Vec<usize>,
+    pub index: &'a mut [usize],
 }
 
-impl Front {
-    /// A zero front on the rows `index`.
-    pub fn new(index: Vec<usize>) -> Front {
-        let m = index.len();
-        Front {
-            m,
-            f: vec![0.0; m * m],
-            index,
-        }
-    }
-
+impl Front<'_> {
     /// Entry (i, j) of the symmetric front, read from the lower triangle.
     #[inline]
     fn at(&self, i: usize, j: usize) -> f64 {
@@ -158,22 +148,27 @@ impl Front {
         let d = self.at(k, k);
         let start = scratch.entries.len();
         let lk = &mut scratch.l1;
-        lk.clear();
-        lk.resize(m, 0.0);
-        for (i, li) in lk.iter_mut().enumerate().skip(k + 1) {
-            *li = self.f[i + k * m] / d;
-            if *li != 0.0 {
-                scratch.entries.push((self.index[i], *li, 0.0));
+        if lk.len() < m {
+            lk.resize(m, 0.0);
+        }
+        let column = &self.f[k * m..(k + 1) * m];
+        for i in k + 1..m {
+            let li = column[i] / d;
+            lk[i] = li;
+            if li != 0.0 {
+                scratch.entries.push((self.index[i], li, 0.0));
             }
         }
-        for j in k + 1..m {
-            let fjk = self.f[j + k * m];
+        let (head, tail) = self.f.split_at_mut((k + 1) * m);
+        let fk = &head[k * m..];
+        for (jj, col) in tail.chunks_exact_mut(m).enumerate() {
+            let j = k + 1 + jj;
+            let fjk = fk[j];
             if fjk == 0.0 {
                 continue;
             }
-            let col = &mut self.f[j * m..(j + 1) * m];
-            for i in j..m {
-                col[i] -= lk[i] * fjk;
+            for (c, &l) in col[j..].iter_mut().zip(&lk[j..m]) {
+                *c -= l * fjk;
             }
         }
         Pivot {
@@ -191,26 +186,30 @@ impl Front {
         let det = a * c - b * b;
         let start = scratch.entries.len();
         let (l1, l2) = (&mut scratch.l1, &mut scratch.l2);
-        l1.clear();
-        l1.resize(m, 0.0);
-        l2.clear();
-        l2.resize(m, 0.0);
+        if l1.len() < m {
+            l1.resize(m, 0.0);
+        }
+        if l2.len() < m {
+            l2.resize(m, 0.0);
+        }
         for i in k + 2..m {
-            let (x, y) = (self.at(i, k), self.at(i, k + 1));
+            let (x, y) = (self.f[i + k * m], self.f[i + (k + 1) * m]);
             l1[i] = (c * x - b * y) / det;
             l2[i] = (a * y - b * x) / det;
             if x != 0.0 || y != 0.0 {
                 scratch.entries.push((self.index[i], l1[i], l2[i]));
             }
         }
-        for j in k + 2..m {
-            let (x, y) = (self.f[j + k * m], self.f[j + (k + 1) * m]);
+        let (head, tail) = self.f.split_at_mut((k + 2) * m);
+        let (fk, fk1) = (&head[k * m..(k + 1) * m], &head[(k + 1) * m..]);
+        for (jj, col) in tail.chunks_exact_mut(m).enumerate() {
+            let j = k + 2 + jj;
+            let (x, y) = (fk[j], fk1[j]);
             if x == 0.0 && y == 0.0 {
                 continue;
             }
-            let col = &mut self.f[j * m..(j + 1) * m];
-            for i in j..m {
-                col[i] -= l1[i] * x + l2[i] * y;
+            for ((c, &p), &q) in col[j..].iter_mut().zip(&l1[j..m]).zip(&l2[j..m]) {
+                *c -= p * x + q * y;
             }
         }
         Pivot {
@@ -269,15 +268,13 @@ impl Front {
         k
     }
 
-    /// The contribution block: rows `k..m` and their entries (lower triangle).
-    pub fn contribution(&self, k: usize) -> Front {
+    /// Appends the contribution block (rows and columns `k..m`, lower
+    /// triangle packed by columns) to `values` and its rows to `rows`.
+    pub fn push_contribution(&self, k: usize, values: &mut Vec<f64>, rows: &mut Vec<usize>) {
         let m = self.m;
-        let index = self.index[k..].to_vec();
-        let mut cb = Front::new(index);
         for j in k..m {
-            let dst = (j - k) * cb.m;
-            cb.f[dst..dst + cb.m].copy_from_slice(&self.f[j * m + k..(j + 1) * m]);
+            values.extend_from_slice(&self.f[j * m + j..(j + 1) * m]);
         }
-        cb
+        rows.extend_from_slice(&self.index[k..]);
     }
 }

@@ -178,30 +178,33 @@ pub fn factorise(
         return 0;
     }
     let plan = plan::plan(n, irn, icn, order_from_ikeep(n, ikeep));
-    let f = factor::factorize_on(&plan.triplets, &plan.tree, &a[..nz], tests(cntl));
-    let lnz = f.lnz();
-    let (la, liw) = (workspace::la_needed(n, lnz), workspace::liw_needed(n, lnz));
-    order_to_ikeep(&f.static_order, ikeep);
-    if iw.len() < liw {
-        info[0] = -3;
-        info[1] = liw as i32;
-        return 0;
-    }
-    if a.len() < la {
-        info[0] = -4;
-        info[1] = la as i32;
-        return 0;
-    }
-    workspace::store(&f, a, iw);
-    if f.rank < n {
-        info[0] = 3;
-        info[1] = f.rank as i32;
-    }
-    info[8] = la as i32;
-    info[9] = liw as i32;
-    info[13] = f.blocks.two_by_two as i32;
-    info[14] = f.negative as i32;
-    n as i32
+    order_to_ikeep(&plan.tree.order, ikeep);
+    factor::with_storage(|st| {
+        factor::factorize_in(&plan.triplets, &plan.tree, &a[..nz], tests(cntl), st);
+        let b = &st.factor.blocks;
+        let lnz = b.li.len();
+        let (la, liw) = (workspace::la_needed(n, lnz), workspace::liw_needed(n, lnz));
+        if iw.len() < liw {
+            info[0] = -3;
+            info[1] = liw as i32;
+            return 0;
+        }
+        if a.len() < la {
+            info[0] = -4;
+            info[1] = la as i32;
+            return 0;
+        }
+        workspace::store(b, &st.scaling.s, a, iw);
+        if b.rank < n {
+            info[0] = 3;
+            info[1] = b.rank as i32;
+        }
+        info[8] = la as i32;
+        info[9] = liw as i32;
+        info[13] = b.two_by_two as i32;
+        info[14] = b.negative as i32;
+        n as i32
+    })
 }
 
 /// MA27CD on slices: solves with the factor in `a`, `iw`; `w` has N entries.

@@ -45,72 +45,134 @@ pub struct Blocks {
     pub delays: usize,
 }
 
+/// Storage one factorisation leaves to the next: the dense front, the
+/// stack of contribution blocks and the pivots (no allocation once a
+/// pattern has been factorised).
+#[derive(Debug, Default)]
+pub struct Buffers {
+    /// The current front, column-major.
+    front: Vec<f64>,
+    /// Global index of each row of the current front.
+    index: Vec<usize>,
+    /// Position of a global index in the current front (`usize::MAX`: none).
+    local: Vec<usize>,
+    /// Contribution blocks waiting for their parent, lower triangles packed
+    /// by columns, children after their elder siblings.
+    stack: Vec<f64>,
+    /// Their rows.
+    stack_rows: Vec<usize>,
+    /// (start in `stack`, start in `stack_rows`, order, delayed rows) of each.
+    frames: Vec<(usize, usize, usize, usize)>,
+    /// Map of a contribution block's rows into the front.
+    map: Vec<usize>,
+    pivots: Vec<Pivot>,
+    scratch: Scratch,
+    position: Vec<usize>,
+    /// The factor of the last call.
+    pub blocks: Blocks,
+}
+
 /// Factorises the scaled values (`values[e]` for triplet e) on `tree`.
 pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
+    let mut buffers = Buffers::default();
+    factorize_into(tree, values, u, tiny, &mut buffers);
+    buffers.blocks
+}
+
+/// [`factorize`] into `b.blocks`, with `b`'s storage.
+///
+/// The supernodes are numbered in postorder, so the contribution blocks of
+/// the children of S are the top of the stack when S is assembled.
+pub fn factorize_into(tree: &Tree, values: &[f64], u: f64, tiny: f64, b: &mut Buffers) {
     let n = tree.order.len();
-    let mut cbs: Vec<Option<(Front, usize)>> = Vec::new();
-    cbs.resize_with(tree.len(), || None);
-    let mut local = vec![usize::MAX; n];
-    let mut pivots: Vec<Pivot> = Vec::with_capacity(n);
-    let mut scratch = Scratch::default();
+    b.local.clear();
+    b.local.resize(n, usize::MAX);
+    b.pivots.clear();
+    b.scratch.entries.clear();
+    b.stack.clear();
+    b.stack_rows.clear();
+    b.frames.clear();
     let mut delays = 0;
     for s in 0..tree.len() {
-        let kids: Vec<(Front, usize)> = tree.children[s]
-            .iter()
-            .filter_map(|&c| cbs[c].take())
-            .collect();
-        let mut index = Vec::new();
-        for (cb, delayed) in &kids {
-            index.extend_from_slice(&cb.index[..*delayed]);
+        let kids = b.frames.len() - tree.children[s].len();
+        b.index.clear();
+        for &(_, rows, _, delayed) in &b.frames[kids..] {
+            b.index
+                .extend_from_slice(&b.stack_rows[rows..rows + delayed]);
         }
-        delays += index.len();
-        index.extend(tree.first[s]..tree.first[s + 1]);
-        let nfs = index.len();
-        index.extend_from_slice(&tree.rows[s]);
-        for (p, &g) in index.iter().enumerate() {
-            local[g] = p;
+        delays += b.index.len();
+        b.index.extend(tree.first[s]..tree.first[s + 1]);
+        let nfs = b.index.len();
+        b.index.extend_from_slice(&tree.rows[s]);
+        let m = b.index.len();
+        for (p, &g) in b.index.iter().enumerate() {
+            b.local[g] = p;
         }
-        let mut front = Front::new(index);
+        if b.front.len() < m * m {
+            b.front.resize(m * m, 0.0);
+        }
+        for j in 0..m {
+            b.front[j * m + j..(j + 1) * m].fill(0.0);
+        }
         for j in tree.first[s]..tree.first[s + 1] {
             for p in tree.lower.ptr[j]..tree.lower.ptr[j + 1] {
-                let v = values[tree.lower.entry[p]];
-                front.add(local[tree.lower.row[p]], local[j], v);
+                let (i, c) = (b.local[tree.lower.row[p]], b.local[j]);
+                let (r, c) = (i.max(c), i.min(c));
+                b.front[r + c * m] += values[tree.lower.entry[p]];
             }
         }
-        for (cb, _) in &kids {
-            extend_add(&mut front, cb, &local);
+        for &(vals, rows, order, _) in &b.frames[kids..] {
+            b.map.clear();
+            b.map
+                .extend(b.stack_rows[rows..rows + order].iter().map(|&g| b.local[g]));
+            extend_add(&mut b.front[..m * m], m, &b.stack[vals..], &b.map);
         }
+        if let Some(&(vals, rows, _, _)) = b.frames.get(kids) {
+            b.stack.truncate(vals);
+            b.stack_rows.truncate(rows);
+        }
+        b.frames.truncate(kids);
         let root = tree.parent[s] == ROOT;
-        let k = front.factorize(nfs, (u, tiny), root, &mut pivots, &mut scratch);
+        let mut front = Front {
+            m,
+            f: &mut b.front[..m * m],
+            index: &mut b.index,
+        };
+        let k = front.factorize(nfs, (u, tiny), root, &mut b.pivots, &mut b.scratch);
         if !root {
-            cbs[s] = Some((front.contribution(k), nfs - k));
+            b.frames
+                .push((b.stack.len(), b.stack_rows.len(), m - k, nfs - k));
+            front.push_contribution(k, &mut b.stack, &mut b.stack_rows);
         }
-        for &g in &front.index {
-            local[g] = usize::MAX;
+        for &g in b.index.iter() {
+            b.local[g] = usize::MAX;
         }
     }
-    assemble(tree, &pivots, &scratch.entries, delays)
+    assemble(tree, b, delays);
 }
 
-/// `F += C` on the rows of `C` (extend-add; lower triangles, whose
-/// orientation the row map may flip).
-fn extend_add(front: &mut Front, cb: &Front, local: &[usize]) {
-    let map: Vec<usize> = cb.index.iter().map(|&g| local[g]).collect();
-    let m = front.m;
+/// `F += C` for the packed lower triangle `cb` of a contribution block
+/// whose row `i` is row `map[i]` of the front `f` (order `m`; lower
+/// triangles, whose orientation the row map may flip).
+fn extend_add(f: &mut [f64], m: usize, cb: &[f64], map: &[usize]) {
+    let mut src = cb;
     for (jc, &jf) in map.iter().enumerate() {
-        let src = &cb.f[jc * cb.m..(jc + 1) * cb.m];
-        for (ic, &v) in src.iter().enumerate().skip(jc) {
-            let i_f = map[ic];
+        let (col, rest) = src.split_at(map.len() - jc);
+        for (&v, &i_f) in col.iter().zip(&map[jc..]) {
             let (r, c) = (i_f.max(jf), i_f.min(jf));
-            front.f[r + c * m] += v;
+            f[r + c * m] += v;
         }
+        src = rest;
     }
 }
 
-/// The pivots, in elimination order, as `L` and `D` in pivot numbering.
-fn assemble(tree: &Tree, pivots: &[Pivot], entries: &[(usize, f64, f64)], delays: usize) -> Blocks {
+/// The pivots, in elimination order, as `L` and `D` in pivot numbering,
+/// into `b.blocks`.
+fn assemble(tree: &Tree, b: &mut Buffers, delays: usize) {
     let n = tree.order.len();
-    let mut pos = vec![0usize; n];
+    let (pivots, entries, pos) = (&b.pivots, &b.scratch.entries, &mut b.position);
+    pos.clear();
+    pos.resize(n, 0);
     let mut k = 0;
     for p in pivots {
         for &g in &p.index[..p.size.max(1)] {
@@ -118,64 +180,69 @@ fn assemble(tree: &Tree, pivots: &[Pivot], entries: &[(usize, f64, f64)], delays
             k += 1;
         }
     }
-    let mut b = Blocks {
-        order: vec![0; n],
-        lp: vec![0],
-        diag: vec![0.0; n],
-        off: vec![0.0; n],
-        kind: vec![1; n],
-        delays,
-        ..Blocks::default()
-    };
-    b.li.reserve(2 * entries.len());
-    b.lx.reserve(2 * entries.len());
+    let out = &mut b.blocks;
+    out.order.clear();
+    out.order.resize(n, 0);
+    out.lp.clear();
+    out.lp.push(0);
+    out.li.clear();
+    out.lx.clear();
+    out.diag.clear();
+    out.diag.resize(n, 0.0);
+    out.off.clear();
+    out.off.resize(n, 0.0);
+    out.kind.clear();
+    out.kind.resize(n, 1);
+    out.negative = 0;
+    out.rank = 0;
+    out.two_by_two = 0;
+    out.delays = delays;
     let mut k = 0;
     for p in pivots {
         let l = &entries[p.l.0..p.l.1];
-        b.order[k] = tree.order[p.index[0]];
-        b.diag[k] = p.d[0];
+        out.order[k] = tree.order[p.index[0]];
+        out.diag[k] = p.d[0];
         match p.size {
             2 => {
                 let det = p.d[0] * p.d[2] - p.d[1] * p.d[1];
-                b.negative += if det < 0.0 {
+                out.negative += if det < 0.0 {
                     1
                 } else if p.d[0] < 0.0 {
                     2
                 } else {
                     0
                 };
-                b.rank += 2;
-                b.two_by_two += 1;
-                b.order[k + 1] = tree.order[p.index[1]];
-                b.diag[k + 1] = p.d[2];
-                b.off[k] = p.d[1];
-                b.kind[k] = 2;
-                b.kind[k + 1] = 0;
+                out.rank += 2;
+                out.two_by_two += 1;
+                out.order[k + 1] = tree.order[p.index[1]];
+                out.diag[k + 1] = p.d[2];
+                out.off[k] = p.d[1];
+                out.kind[k] = 2;
+                out.kind[k + 1] = 0;
                 for &(g, l1, _) in l {
-                    b.li.push(pos[g]);
-                    b.lx.push(l1);
+                    out.li.push(pos[g]);
+                    out.lx.push(l1);
                 }
-                b.lp.push(b.li.len());
+                out.lp.push(out.li.len());
                 for &(g, _, l2) in l {
-                    b.li.push(pos[g]);
-                    b.lx.push(l2);
+                    out.li.push(pos[g]);
+                    out.lx.push(l2);
                 }
-                b.lp.push(b.li.len());
+                out.lp.push(out.li.len());
                 k += 2;
             }
             size => {
-                b.negative += usize::from(p.d[0] < 0.0);
-                b.rank += usize::from(size == 1);
+                out.negative += usize::from(p.d[0] < 0.0);
+                out.rank += usize::from(size == 1);
                 for &(g, l1, _) in l {
-                    b.li.push(pos[g]);
-                    b.lx.push(l1);
+                    out.li.push(pos[g]);
+                    out.lx.push(l1);
                 }
-                b.lp.push(b.li.len());
+                out.lp.push(out.li.len());
                 k += 1;
             }
         }
     }
-    b
 }
 
 /// An index stored as `usize` (in memory) or `i32` (in MA27's `IW`).

@@ -14,6 +14,10 @@ pub struct Triplets {
     pub entries: Vec<Option<(usize, usize)>>,
     /// Number of entries out of range (MA27's INFO(2) with IFLAG = 1).
     pub out_of_range: usize,
+    /// (row, column) of the entries in range, in input order.
+    pub pairs: Vec<(u32, u32)>,
+    /// The triplet each of `pairs` comes from.
+    pub slots: Vec<u32>,
 }
 
 impl Triplets {
@@ -33,11 +37,18 @@ impl Triplets {
                     None
                 }
             })
-            .collect();
+            .collect::<Vec<_>>();
+        let (pairs, slots) = entries
+            .iter()
+            .enumerate()
+            .filter_map(|(e, ij)| ij.map(|(i, j)| ((i as u32, j as u32), e as u32)))
+            .unzip();
         Triplets {
             n,
             entries,
             out_of_range,
+            pairs,
+            slots,
         }
     }
 

@@ -11,41 +11,83 @@ use crate::pattern::Triplets;
 /// Number of equilibration sweeps.
 pub const SWEEPS: usize = 6;
 
+/// Storage of the equilibration, reused between calls.
+#[derive(Debug, Default)]
+pub struct Scaling {
+    /// The scaling `s`.
+    pub s: Vec<f64>,
+    /// `|a_e|` of the entries in range (0 where not finite).
+    magnitude: Vec<f64>,
+    /// `[s_i, max_j |s_i a_ij s_j|]` of each row during a sweep.
+    rows: Vec<[f64; 2]>,
+}
+
 /// The scaling vector `s` of `A` (triplets `t`, values `values`).
 pub fn equilibrate(t: &Triplets, values: &[f64]) -> Vec<f64> {
-    let entries: Vec<(usize, usize, f64)> = t
-        .entries
-        .iter()
-        .zip(values)
-        .filter_map(|(e, &a)| e.map(|(i, j)| (i, j, a.abs())))
-        .filter(|&(_, _, a)| a.is_finite() && a > 0.0)
-        .collect();
-    let mut s = vec![1.0; t.n];
-    let mut row_max = vec![0.0f64; t.n];
-    for _ in 0..SWEEPS {
-        row_max.fill(0.0);
-        for &(i, j, a) in &entries {
-            let v = s[i] * a * s[j];
-            row_max[i] = row_max[i].max(v);
-            row_max[j] = row_max[j].max(v);
+    let mut scaling = Scaling::default();
+    equilibrate_into(t, values, &mut scaling);
+    scaling.s
+}
+
+/// [`equilibrate`] into `out.s`. An entry that is zero or not finite
+/// changes no row maximum (`s_i 0 s_j` is 0 or NaN, which the comparison
+/// ignores), as if it were left out.
+pub fn equilibrate_into(t: &Triplets, values: &[f64], out: &mut Scaling) {
+    let Scaling { s, magnitude, rows } = out;
+    magnitude.clear();
+    magnitude.extend(t.slots.iter().map(|&e| {
+        let a = values[e as usize].abs();
+        if a.is_finite() {
+            a
+        } else {
+            0.0
         }
-        for (si, &m) in s.iter_mut().zip(&row_max) {
-            if m > 0.0 && m.is_finite() {
-                *si /= m.sqrt();
+    }));
+    rows.clear();
+    rows.resize(t.n, [1.0, 0.0]);
+    for _ in 0..SWEEPS {
+        for r in rows.iter_mut() {
+            r[1] = 0.0;
+        }
+        for (&(i, j), &a) in t.pairs.iter().zip(magnitude.iter()) {
+            let (i, j) = (i as usize, j as usize);
+            let (si, sj) = (rows[i][0], rows[j][0]);
+            let v = si * a * sj;
+            // `v > max` is false for NaN: the same as `max.max(v)`.
+            if v > rows[i][1] {
+                rows[i][1] = v;
+            }
+            if v > rows[j][1] {
+                rows[j][1] = v;
+            }
+        }
+        for r in rows.iter_mut() {
+            let m = r[1];
+            if m > 0.0 && m < f64::INFINITY {
+                r[0] /= m.sqrt();
             }
         }
     }
-    s
+    s.clear();
+    s.extend(rows.iter().map(|r| r[0]));
 }
 
 /// The values of `S A S`.
 pub fn scaled(t: &Triplets, values: &[f64], s: &[f64]) -> Vec<f64> {
-    t.entries
-        .iter()
-        .zip(values)
-        .map(|(e, &a)| match *e {
-            Some((i, j)) => s[i] * a * s[j],
-            None => 0.0,
-        })
-        .collect()
+    let mut out = Vec::new();
+    scaled_into(t, values, s, &mut out);
+    out
+}
+
+/// [`scaled`] into `out`; returns `max |s_i a_ij s_j|`.
+pub fn scaled_into(t: &Triplets, values: &[f64], s: &[f64], out: &mut Vec<f64>) -> f64 {
+    out.clear();
+    out.resize(t.entries.len(), 0.0);
+    let mut amax = 0.0f64;
+    for (&(i, j), &e) in t.pairs.iter().zip(&t.slots) {
+        let v = s[i as usize] * values[e as usize] * s[j as usize];
+        out[e as usize] = v;
+        amax = amax.max(v.abs());
+    }
+    amax
 }

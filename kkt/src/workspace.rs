@@ -9,8 +9,7 @@
 //! grows them when the factorisation returns IFLAG = -4 (LA too small) or
 //! -3 (LIW too small) with the needed length in INFO(2).
 
-use crate::factor::Factor;
-use crate::multifrontal;
+use crate::multifrontal::{self, Blocks};
 
 /// Marks an `IW` written by this library ("KKT2").
 pub const MAGIC: i32 = 0x4b4b_5432;
@@ -26,16 +25,16 @@ pub fn liw_needed(n: usize, lnz: usize) -> usize {
     HEADER + (n + 1) + lnz + 2 * n
 }
 
-/// Writes the factor into `a` and `iw` (both long enough).
-pub fn store(f: &Factor, a: &mut [f64], iw: &mut [i32]) {
-    let n = f.order.len();
-    let b = &f.blocks;
-    let lnz = f.lnz();
+/// Writes the factor `b` of `S A S` (`scale` = `S`) into `a` and `iw`
+/// (both long enough).
+pub fn store(b: &Blocks, scale: &[f64], a: &mut [f64], iw: &mut [i32]) {
+    let n = b.order.len();
+    let lnz = b.li.len();
     iw[0] = MAGIC;
     iw[1] = n as i32;
     iw[2] = lnz as i32;
-    iw[3] = f.negative as i32;
-    iw[4] = f.rank as i32;
+    iw[3] = b.negative as i32;
+    iw[4] = b.rank as i32;
     let (lp, rest) = iw[HEADER..].split_at_mut(n + 1);
     let (li, rest) = rest.split_at_mut(lnz);
     let (order, rest) = rest.split_at_mut(n);
@@ -45,7 +44,7 @@ pub fn store(f: &Factor, a: &mut [f64], iw: &mut [i32]) {
     for (dst, &src) in li.iter_mut().zip(&b.li) {
         *dst = src as i32;
     }
-    for (dst, &src) in order.iter_mut().zip(&f.order) {
+    for (dst, &src) in order.iter_mut().zip(&b.order) {
         *dst = src as i32;
     }
     for (dst, &src) in rest[..n].iter_mut().zip(&b.kind) {
@@ -53,7 +52,7 @@ pub fn store(f: &Factor, a: &mut [f64], iw: &mut [i32]) {
     }
     a[..n].copy_from_slice(&b.diag);
     a[n..2 * n].copy_from_slice(&b.off);
-    a[2 * n..3 * n].copy_from_slice(&f.scale);
+    a[2 * n..3 * n].copy_from_slice(scale);
     a[3 * n..3 * n + lnz].copy_from_slice(&b.lx);
 }
 
