@@ -289,8 +289,9 @@ pub fn solve<I: Index, K: Index>(
     for j in 0..n {
         let xj = x[j];
         if xj != 0.0 {
-            for p in lp[j].at()..lp[j + 1].at() {
-                x[li[p].at()] -= lx[p] * xj;
+            let range = lp[j].at()..lp[j + 1].at();
+            for (&i, &l) in li[range.clone()].iter().zip(&lx[range]) {
+                x[i.at()] -= l * xj;
             }
         }
     }
@@ -309,9 +310,10 @@ pub fn solve<I: Index, K: Index>(
         }
     }
     for j in (0..n).rev() {
+        let range = lp[j].at()..lp[j + 1].at();
         let mut xj = x[j];
-        for p in lp[j].at()..lp[j + 1].at() {
-            xj -= lx[p] * x[li[p].at()];
+        for (&i, &l) in li[range.clone()].iter().zip(&lx[range]) {
+            xj -= l * x[i.at()];
         }
         x[j] = xj;
     }

@@ -9,7 +9,7 @@
 use crate::pattern::Triplets;
 
 /// Number of equilibration sweeps.
-pub const SWEEPS: usize = 6;
+pub const SWEEPS: usize = 2;
 
 /// Storage of the equilibration, reused between calls.
 #[derive(Debug, Default)]
