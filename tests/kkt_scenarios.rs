@@ -25,16 +25,16 @@ fn run(problem: &OptimalControlProblem, options: &SolveOptions) -> (String, f64,
 }
 
 /// (file, criterion) pairs where dmocc's solver is known to take more iterations than
-/// MUMPS to the same optimum: the index finger's min_jerk (112 against 103 since the
-/// lifted variables' unit-free scaling; the muscle scenario's skeleton is the same
-/// problem) and the reach-up double pendulum's min_effort
-/// (128 against 108; the two agree to 7 digits for 29 iterations, then part in the
-/// inertia-corrected non-convex phase).
-const KNOWN_SLOWER: &[(&str, &str, f64)] = &[
-    ("scenarios/index_finger.toml", "min_jerk", 1.1),
-    ("scenarios/index_finger_muscles.toml", "min_jerk", 1.1),
-    ("scenarios/double_pendulum_reach_up.toml", "min_effort", 1.2),
-];
+/// MUMPS to the same optimum, with the factor allowed: the universal-MCP finger's
+/// min_jerk at its `tol = 1e-12` (80 against 69). Both first solves end at the
+/// acceptable level in 59 iterations, at points that differ in the last digits; the
+/// re-solve with the solution's own scales then takes 10 iterations from MUMPS's point
+/// and 21 from dmocc's (the adaptive barrier update raises mu to 0.25 at its second
+/// iteration). Iteration counts of this kind move with the roundoff of the linear
+/// solver: docs/kkt_solver.md ("How many equilibration sweeps") shows them for 1, 2, 3
+/// and 6 equilibration sweeps.
+const KNOWN_SLOWER: &[(&str, &str, f64)] =
+    &[("scenarios/index_finger_universal.toml", "min_jerk", 1.2)];
 
 /// Solves `file` under each of `criteria` on each of `transcriptions` with
 /// MUMPS and with dmocc's solver; returns the number of comparisons and
