@@ -207,7 +207,7 @@ def main():
                     help="dmocc's linear solvers to race, e.g. mumps,dmocc (the first one "
                     "fills the main table; with more than one, a second table compares them)")
     a = ap.parse_args()
-    solvers = a.linear_solvers.split(",")
+    solvers = list(dict.fromkeys(a.linear_solvers.split(",")))
     if any(s not in ("mumps", "dmocc") for s in solvers):
         raise SystemExit(f"--linear-solvers: {a.linear_solvers!r}: expected mumps, dmocc or both")
     if a.n:
