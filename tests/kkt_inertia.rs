@@ -462,3 +462,35 @@ fn reused_storage_gives_the_factor_of_fresh_storage() {
         assert_eq!(bits(&r.a), bits(&fresh.a), "matrix {k}: A");
     }
 }
+
+/// The storage a thread keeps after a factorisation is bounded: within the
+/// limit (`KEPT_BYTES`) it is kept, above a limit it is freed, and a
+/// factorisation after the freeing gives the same factor to the bit.
+#[test]
+fn kept_storage_is_freed_above_its_limit() {
+    use dmocc_kkt::{factor, ldl, plan};
+    std::thread::spawn(|| {
+        let mut rng = ChaCha8Rng::seed_from_u64(43);
+        let s = Sym::from_dense(&banded_kkt(30, 6, 0.5, 1e-8, &mut rng));
+        assert_eq!(factor::kept_bytes(), 0, "a new thread keeps nothing");
+        let first = factorise(&s, 3.0, 3.0);
+        let kept = factor::kept_bytes();
+        assert!(kept > 0 && kept <= factor::KEPT_BYTES, "kept {kept} bytes");
+        let p = plan::plan(s.n, &s.irn, &s.icn, None);
+        let tests = ldl::PivotTests {
+            u: 1e-8,
+            absolute: 0.0,
+            relative: 64.0 * f64::EPSILON,
+        };
+        factor::with_storage_kept(kept - 1, |st| {
+            factor::factorize_in(&p.triplets, &p.tree, &s.a, tests, st)
+        });
+        assert_eq!(factor::kept_bytes(), 0, "storage above the limit is freed");
+        let again = factorise(&s, 3.0, 3.0);
+        assert_eq!(first.iw, again.iw);
+        let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&first.a), bits(&again.a));
+    })
+    .join()
+    .expect("the thread's assertions hold");
+}

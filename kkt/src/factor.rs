@@ -77,13 +77,43 @@ thread_local! {
     static STORAGE: RefCell<Storage> = RefCell::new(Storage::default());
 }
 
+/// Largest storage a thread keeps after a call (64 MiB); a larger one, left
+/// by a factorisation with large fronts, is freed, as every call freed its
+/// storage before it was kept.
+pub const KEPT_BYTES: usize = 64 << 20;
+
 /// Runs `f` with this thread's factorisation storage (reused between
-/// calls, so a repeated factorisation of one pattern allocates nothing).
+/// calls, so a repeated factorisation of one pattern allocates nothing),
+/// keeping at most [`KEPT_BYTES`] of it.
 pub fn with_storage<R>(f: impl FnOnce(&mut Storage) -> R) -> R {
+    with_storage_kept(KEPT_BYTES, f)
+}
+
+/// [`with_storage`], keeping the storage after the call only if it holds at
+/// most `max_bytes`.
+pub fn with_storage_kept<R>(max_bytes: usize, f: impl FnOnce(&mut Storage) -> R) -> R {
     STORAGE.with(|s| match s.try_borrow_mut() {
-        Ok(mut storage) => f(&mut storage),
+        Ok(mut storage) => {
+            let r = f(&mut storage);
+            if storage.bytes() > max_bytes {
+                *storage = Storage::default();
+            }
+            r
+        }
         Err(_) => f(&mut Storage::default()),
     })
+}
+
+/// Bytes this thread's factorisation storage holds.
+pub fn kept_bytes() -> usize {
+    STORAGE.with(|s| s.try_borrow().map_or(0, |st| st.bytes()))
+}
+
+impl Storage {
+    /// Bytes allocated (capacities).
+    pub fn bytes(&self) -> usize {
+        self.scaling.bytes() + 8 * self.scaled.capacity() + self.factor.bytes()
+    }
 }
 
 /// Factorises `S A S` on `tree` into `storage`.

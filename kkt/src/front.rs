@@ -39,6 +39,14 @@ pub struct Scratch {
     l2: Vec<f64>,
 }
 
+impl Scratch {
+    /// Bytes allocated (capacities).
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<(usize, f64, f64)>() * self.entries.capacity()
+            + 8 * (self.l1.capacity() + self.l2.capacity())
+    }
+}
+
 /// A dense frontal matrix (borrowed storage) with the global index of each row.
 pub struct Front<'a> {
     /// Order.

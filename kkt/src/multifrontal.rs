@@ -72,6 +72,26 @@ pub struct Buffers {
     pub blocks: Blocks,
 }
 
+impl Buffers {
+    /// Bytes allocated (capacities).
+    pub fn bytes(&self) -> usize {
+        let w = std::mem::size_of::<usize>();
+        let b = &self.blocks;
+        8 * (self.front.capacity() + self.stack.capacity())
+            + w * (self.index.capacity()
+                + self.local.capacity()
+                + self.stack_rows.capacity()
+                + 4 * self.frames.capacity()
+                + self.map.capacity()
+                + self.position.capacity())
+            + std::mem::size_of::<Pivot>() * self.pivots.capacity()
+            + self.scratch.bytes()
+            + w * (b.order.capacity() + b.lp.capacity() + b.li.capacity())
+            + 8 * (b.lx.capacity() + b.diag.capacity() + b.off.capacity())
+            + b.kind.capacity()
+    }
+}
+
 /// Factorises the scaled values (`values[e]` for triplet e) on `tree`.
 pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
     let mut buffers = Buffers::default();

@@ -22,6 +22,13 @@ pub struct Scaling {
     rows: Vec<[f64; 2]>,
 }
 
+impl Scaling {
+    /// Bytes allocated (capacities).
+    pub fn bytes(&self) -> usize {
+        8 * (self.s.capacity() + self.magnitude.capacity() + 2 * self.rows.capacity())
+    }
+}
+
 /// The scaling vector `s` of `A` (triplets `t`, values `values`).
 pub fn equilibrate(t: &Triplets, values: &[f64]) -> Vec<f64> {
     let mut scaling = Scaling::default();
