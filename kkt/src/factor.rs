@@ -21,8 +21,6 @@ use crate::supernodes::Tree;
 pub struct Factor {
     /// `order[k]`: the original index of pivot k (as eliminated, delays included).
     pub order: Vec<usize>,
-    /// The order of the assembly tree (postordered fill-reducing order).
-    pub static_order: Vec<usize>,
     /// `L` and `D` in pivot numbering.
     pub blocks: Blocks,
     /// Number of negative eigenvalues.
@@ -52,7 +50,6 @@ pub fn factorize_on(t: &Triplets, tree: &Tree, values: &[f64], tests: PivotTests
     } = storage;
     Factor {
         order: blocks.order.clone(),
-        static_order: tree.order.clone(),
         negative: blocks.negative,
         rank: blocks.rank,
         delays: blocks.delays,

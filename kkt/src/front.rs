@@ -68,13 +68,6 @@ impl Front<'_> {
         }
     }
 
-    /// Adds `v` to entry (i, j) (and so to (j, i)).
-    #[inline]
-    pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        let (r, c) = (i.max(j), i.min(j));
-        self.f[r + c * self.m] += v;
-    }
-
     /// Swaps rows and columns p and q of the symmetric front (lower
     /// triangle only, as LAPACK's `dsyswapr`).
     fn swap(&mut self, p: usize, q: usize) {

@@ -92,14 +92,8 @@ impl Buffers {
     }
 }
 
-/// Factorises the scaled values (`values[e]` for triplet e) on `tree`.
-pub fn factorize(tree: &Tree, values: &[f64], u: f64, tiny: f64) -> Blocks {
-    let mut buffers = Buffers::default();
-    factorize_into(tree, values, u, tiny, &mut buffers);
-    buffers.blocks
-}
-
-/// [`factorize`] into `b.blocks`, with `b`'s storage.
+/// Factorises the scaled values (`values[e]` for triplet e) on `tree`
+/// into `b.blocks`, with `b`'s storage.
 ///
 /// The supernodes are numbered in postorder, so the contribution blocks of
 /// the children of S are the top of the stack when S is assembled.

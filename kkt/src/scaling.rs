@@ -29,16 +29,10 @@ impl Scaling {
     }
 }
 
-/// The scaling vector `s` of `A` (triplets `t`, values `values`).
-pub fn equilibrate(t: &Triplets, values: &[f64]) -> Vec<f64> {
-    let mut scaling = Scaling::default();
-    equilibrate_into(t, values, &mut scaling);
-    scaling.s
-}
-
-/// [`equilibrate`] into `out.s`. An entry that is zero or not finite
-/// changes no row maximum (`s_i 0 s_j` is 0 or NaN, which the comparison
-/// ignores), as if it were left out.
+/// The scaling vector `s` of `A` (triplets `t`, values `values`) into
+/// `out.s`. An entry that is zero or not finite changes no row maximum
+/// (`s_i 0 s_j` is 0 or NaN, which the comparison ignores), as if it were
+/// left out.
 pub fn equilibrate_into(t: &Triplets, values: &[f64], out: &mut Scaling) {
     let Scaling { s, magnitude, rows } = out;
     magnitude.clear();
@@ -79,14 +73,7 @@ pub fn equilibrate_into(t: &Triplets, values: &[f64], out: &mut Scaling) {
     s.extend(rows.iter().map(|r| r[0]));
 }
 
-/// The values of `S A S`.
-pub fn scaled(t: &Triplets, values: &[f64], s: &[f64]) -> Vec<f64> {
-    let mut out = Vec::new();
-    scaled_into(t, values, s, &mut out);
-    out
-}
-
-/// [`scaled`] into `out`; returns `max |s_i a_ij s_j|`.
+/// The values of `S A S` into `out`; returns `max |s_i a_ij s_j|`.
 pub fn scaled_into(t: &Triplets, values: &[f64], s: &[f64], out: &mut Vec<f64>) -> f64 {
     out.clear();
     out.resize(t.entries.len(), 0.0);
