@@ -16,6 +16,8 @@
 //! 0`) and rows whose remaining entries are all below the zero-pivot
 //! threshold are zero pivots: the matrix is rank deficient.
 
+use crate::contribution::Deferred;
+
 /// One pivot block: the rows (global numbering) of `L`'s columns and `D`.
 #[derive(Debug, Clone)]
 pub struct Pivot {
@@ -37,6 +39,8 @@ pub struct Scratch {
     pub entries: Vec<(usize, f64, f64)>,
     l1: Vec<f64>,
     l2: Vec<f64>,
+    /// The contribution-block updates not yet applied.
+    deferred: Deferred,
 }
 
 impl Scratch {
@@ -44,6 +48,7 @@ impl Scratch {
     pub fn bytes(&self) -> usize {
         std::mem::size_of::<(usize, f64, f64)>() * self.entries.capacity()
             + 8 * (self.l1.capacity() + self.l2.capacity())
+            + self.deferred.bytes()
     }
 }
 
@@ -143,8 +148,10 @@ impl Front<'_> {
         None
     }
 
-    /// Eliminates the 1x1 pivot at k; returns it.
-    fn eliminate1(&mut self, k: usize, scratch: &mut Scratch) -> Pivot {
+    /// Eliminates the 1x1 pivot at k; returns it. The columns `k + 1..eager`
+    /// are updated now, the others (the contribution block) later
+    /// ([`Deferred`]).
+    fn eliminate1(&mut self, k: usize, eager: usize, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
         let d = self.at(k, k);
         let start = scratch.entries.len();
@@ -162,15 +169,16 @@ impl Front<'_> {
         }
         let (head, tail) = self.f.split_at_mut((k + 1) * m);
         let fk = &head[k * m..];
-        for (jj, col) in tail.chunks_exact_mut(m).enumerate() {
+        for (jj, col) in tail[..(eager - k - 1) * m].chunks_exact_mut(m).enumerate() {
             let j = k + 1 + jj;
             let fjk = fk[j];
             if fjk == 0.0 {
                 continue;
             }
-            for (c, &l) in col[j..].iter_mut().zip(&lk[j..m]) {
-                *c -= l * fjk;
-            }
+            subtract_scaled(&mut col[j..], &lk[j..m], fjk);
+        }
+        if eager < m {
+            scratch.deferred.push(k, &lk[eager..m]);
         }
         Pivot {
             index: [self.index[k], usize::MAX],
@@ -180,9 +188,11 @@ impl Front<'_> {
         }
     }
 
-    /// Eliminates the 2x2 pivot at (k, k + 1); returns it.
-    fn eliminate2(&mut self, k: usize, scratch: &mut Scratch) -> Pivot {
+    /// Eliminates the 2x2 pivot at (k, k + 1), after the deferred updates
+    /// (which come first in pivot order); returns it.
+    fn eliminate2(&mut self, k: usize, eager: usize, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
+        scratch.deferred.apply(self.f, m, eager);
         let (a, b, c) = (self.at(k, k), self.at(k + 1, k), self.at(k + 1, k + 1));
         let det = a * c - b * b;
         let start = scratch.entries.len();
@@ -234,6 +244,12 @@ impl Front<'_> {
         pivots: &mut Vec<Pivot>,
         scratch: &mut Scratch,
     ) -> usize {
+        // The columns updated at each pivot; the rest is deferred.
+        let eager = if Deferred::takes(self.m, nfs) {
+            nfs
+        } else {
+            self.m
+        };
         let mut k = 0;
         while k < nfs {
             let choice = self
@@ -242,14 +258,14 @@ impl Front<'_> {
             match choice {
                 Some((c, None)) => {
                     self.swap(k, c);
-                    pivots.push(self.eliminate1(k, scratch));
+                    pivots.push(self.eliminate1(k, eager, scratch));
                     k += 1;
                 }
                 Some((c, Some(r))) => {
                     self.swap(k, c);
                     let r = if r == k { c } else { r };
                     self.swap(k + 1, r);
-                    pivots.push(self.eliminate2(k, scratch));
+                    pivots.push(self.eliminate2(k, eager, scratch));
                     k += 2;
                 }
                 None if root => {
@@ -266,6 +282,7 @@ impl Front<'_> {
                 None => break,
             }
         }
+        scratch.deferred.apply(self.f, self.m, eager);
         k
     }
 
@@ -277,5 +294,21 @@ impl Front<'_> {
             values.extend_from_slice(&self.f[j * m + j..(j + 1) * m]);
         }
         rows.extend_from_slice(&self.index[k..]);
+    }
+}
+
+/// `c_i <- c_i - l_i f` (`c` and `l` of one length), four rows at a time.
+#[inline]
+fn subtract_scaled(c: &mut [f64], l: &[f64], f: f64) {
+    debug_assert_eq!(c.len(), l.len());
+    let mut cs = c.chunks_exact_mut(4);
+    let mut ls = l.chunks_exact(4);
+    for (c4, l4) in (&mut cs).zip(&mut ls) {
+        for r in 0..4 {
+            c4[r] -= l4[r] * f;
+        }
+    }
+    for (c, &l) in cs.into_remainder().iter_mut().zip(ls.remainder()) {
+        *c -= l * f;
     }
 }

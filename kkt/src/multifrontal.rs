@@ -166,15 +166,22 @@ pub fn factorize_into(tree: &Tree, values: &[f64], u: f64, tiny: f64, b: &mut Bu
 }
 
 /// `F += C` for the packed lower triangle `cb` of a contribution block
-/// whose row `i` is row `map[i]` of the front `f` (order `m`; lower
-/// triangles, whose orientation the row map may flip).
+/// whose row `i` is row `map[i]` of the front `f` (order `m`, lower
+/// triangle).
+///
+/// `map` is increasing: a child's delayed rows lead its block and go, in
+/// their order, to the parent's leading (delayed) rows, and its other rows
+/// are increasing rows of the parent's own columns and structure, which
+/// follow. So entry `(i, j)`, `i >= j`, of `C` goes to `(map[i], map[j])`
+/// in `F`'s lower triangle.
 fn extend_add(f: &mut [f64], m: usize, cb: &[f64], map: &[usize]) {
+    debug_assert!(map.windows(2).all(|w| w[0] < w[1]));
     let mut src = cb;
     for (jc, &jf) in map.iter().enumerate() {
         let (col, rest) = src.split_at(map.len() - jc);
+        let column = &mut f[jf * m..(jf + 1) * m];
         for (&v, &i_f) in col.iter().zip(&map[jc..]) {
-            let (r, c) = (i_f.max(jf), i_f.min(jf));
-            f[r + c * m] += v;
+            column[i_f] += v;
         }
         src = rest;
     }
