@@ -103,12 +103,13 @@ impl Front<'_> {
                 best = best.max(self.f[c + i * m].abs());
             }
         }
-        for (i, &v) in self.f[c * m..(c + 1) * m].iter().enumerate().skip(c + 1) {
-            if i != skip {
-                best = best.max(v.abs());
-            }
+        let below = &self.f[c * m + c + 1..(c + 1) * m];
+        if skip > c && skip < m {
+            let at = skip - c - 1;
+            best.max(absmax(&below[..at])).max(absmax(&below[at + 1..]))
+        } else {
+            best.max(absmax(below))
         }
-        best
     }
 
     /// The row `r` in `k..nfs`, `r != c`, with the largest `|f_rc|`.
@@ -311,4 +312,27 @@ fn subtract_scaled(c: &mut [f64], l: &[f64], f: f64) {
     for (c, &l) in cs.into_remainder().iter_mut().zip(ls.remainder()) {
         *c -= l * f;
     }
+}
+
+/// `max |x_i|` (0 for no entries; NaN entries are ignored, as by
+/// `f64::max`), by four running maxima (the maximum does not depend on the
+/// order).
+fn absmax(x: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for r in 0..4 {
+            let a = c[r].abs();
+            if a > lanes[r] {
+                lanes[r] = a;
+            }
+        }
+    }
+    for &v in chunks.remainder() {
+        let a = v.abs();
+        if a > lanes[0] {
+            lanes[0] = a;
+        }
+    }
+    lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]))
 }

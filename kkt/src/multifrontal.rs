@@ -128,11 +128,18 @@ pub fn factorize_into(tree: &Tree, values: &[f64], u: f64, tiny: f64, b: &mut Bu
         for j in 0..m {
             b.front[j * m + j..(j + 1) * m].fill(0.0);
         }
+        // A's entries (i, j), i >= j, of the front's columns: row i is one of
+        // them or of struct(S), after j in the front (delayed rows are
+        // earlier columns), so (local i, local j) is in the lower triangle.
         for j in tree.first[s]..tree.first[s + 1] {
-            for p in tree.lower.ptr[j]..tree.lower.ptr[j + 1] {
-                let (i, c) = (b.local[tree.lower.row[p]], b.local[j]);
-                let (r, c) = (i.max(c), i.min(c));
-                b.front[r + c * m] += values[tree.lower.entry[p]];
+            let column = &mut b.front[b.local[j] * m..(b.local[j] + 1) * m];
+            let range = tree.lower.ptr[j]..tree.lower.ptr[j + 1];
+            for (&i, &e) in tree.lower.row[range.clone()]
+                .iter()
+                .zip(&tree.lower.entry[range])
+            {
+                debug_assert!(b.local[i] >= b.local[j]);
+                column[b.local[i]] += values[e];
             }
         }
         for &(vals, rows, order, _) in &b.frames[kids..] {
@@ -240,25 +247,19 @@ fn assemble(tree: &Tree, b: &mut Buffers, delays: usize) {
                 out.off[k] = p.d[1];
                 out.kind[k] = 2;
                 out.kind[k + 1] = 0;
-                for &(g, l1, _) in l {
-                    out.li.push(pos[g]);
-                    out.lx.push(l1);
+                for second in [false, true] {
+                    out.li.extend(l.iter().map(|e| pos[e.0]));
+                    out.lx
+                        .extend(l.iter().map(|e| if second { e.2 } else { e.1 }));
+                    out.lp.push(out.li.len());
                 }
-                out.lp.push(out.li.len());
-                for &(g, _, l2) in l {
-                    out.li.push(pos[g]);
-                    out.lx.push(l2);
-                }
-                out.lp.push(out.li.len());
                 k += 2;
             }
             size => {
                 out.negative += usize::from(p.d[0] < 0.0);
                 out.rank += usize::from(size == 1);
-                for &(g, l1, _) in l {
-                    out.li.push(pos[g]);
-                    out.lx.push(l1);
-                }
+                out.li.extend(l.iter().map(|e| pos[e.0]));
+                out.lx.extend(l.iter().map(|e| e.1));
                 out.lp.push(out.li.len());
                 k += 1;
             }
