@@ -16,7 +16,7 @@
 //! 0`) and rows whose remaining entries are all below the zero-pivot
 //! threshold are zero pivots: the matrix is rank deficient.
 
-use crate::contribution::Deferred;
+use crate::deferred::Deferred;
 
 /// One pivot block: the rows (global numbering) of `L`'s columns and `D`.
 #[derive(Debug, Clone)]
@@ -39,7 +39,7 @@ pub struct Scratch {
     pub entries: Vec<(usize, f64, f64)>,
     l1: Vec<f64>,
     l2: Vec<f64>,
-    /// The contribution-block updates not yet applied.
+    /// The updates not yet applied.
     deferred: Deferred,
 }
 
@@ -119,13 +119,18 @@ impl Front<'_> {
             .max_by(|&a, &b| self.at(a, c).abs().total_cmp(&self.at(b, c).abs()))
     }
 
+    /// Whether `f_cc` passes as a 1x1 pivot at step k: `|f_cc| > tiny` and
+    /// `|f_cc| >= u max_{i >= k, i != c} |f_ic|`.
+    fn passes_1x1(&self, k: usize, c: usize, u: f64, tiny: f64) -> bool {
+        let acc = self.at(c, c).abs();
+        acc > tiny && acc >= u * self.colmax(k, c, usize::MAX)
+    }
+
     /// The pivot (1x1 `(c, c)` or 2x2 `(c, r)`) chosen at step k, if one
     /// passes the threshold `u` and the zero-pivot threshold `tiny`.
     fn choose(&self, k: usize, nfs: usize, u: f64, tiny: f64) -> Option<(usize, Option<usize>)> {
         for c in k..nfs {
-            let acc = self.at(c, c).abs();
-            let cmax = self.colmax(k, c, usize::MAX);
-            if acc > tiny && acc >= u * cmax {
+            if self.passes_1x1(k, c, u, tiny) {
                 return Some((c, None));
             }
             let Some(r) = self.best_partner(k, nfs, c) else {
@@ -149,37 +154,49 @@ impl Front<'_> {
         None
     }
 
-    /// Eliminates the 1x1 pivot at k; returns it. The columns `k + 1..eager`
-    /// are updated now, the others (the contribution block) later
-    /// ([`Deferred`]).
-    fn eliminate1(&mut self, k: usize, eager: usize, scratch: &mut Scratch) -> Pivot {
+    /// Eliminates the 1x1 pivot at k; returns it. The columns after it are
+    /// updated now, or later if `lazy` ([`Deferred`]).
+    fn eliminate1(&mut self, k: usize, lazy: bool, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
         let d = self.at(k, k);
         let start = scratch.entries.len();
-        let lk = &mut scratch.l1;
-        if lk.len() < m {
-            lk.resize(m, 0.0);
-        }
         let column = &self.f[k * m..(k + 1) * m];
-        for i in k + 1..m {
-            let li = column[i] / d;
-            lk[i] = li;
-            if li != 0.0 {
-                scratch.entries.push((self.index[i], li, 0.0));
+        if lazy {
+            let lk = scratch.deferred.next(k, m);
+            let mut finite = true;
+            for i in k + 1..m {
+                let li = column[i] / d;
+                lk[i] = li;
+                finite &= li.is_finite();
+                if li != 0.0 {
+                    scratch.entries.push((self.index[i], li, 0.0));
+                }
             }
-        }
-        let (head, tail) = self.f.split_at_mut((k + 1) * m);
-        let fk = &head[k * m..];
-        for (jj, col) in tail[..(eager - k - 1) * m].chunks_exact_mut(m).enumerate() {
-            let j = k + 1 + jj;
-            let fjk = fk[j];
-            if fjk == 0.0 {
-                continue;
+            if !finite {
+                scratch.deferred.not_finite();
             }
-            subtract_scaled(&mut col[j..], &lk[j..m], fjk);
-        }
-        if eager < m {
-            scratch.deferred.push(k, &lk[eager..m]);
+        } else {
+            let lk = &mut scratch.l1;
+            if lk.len() < m {
+                lk.resize(m, 0.0);
+            }
+            for i in k + 1..m {
+                let li = column[i] / d;
+                lk[i] = li;
+                if li != 0.0 {
+                    scratch.entries.push((self.index[i], li, 0.0));
+                }
+            }
+            let (head, tail) = self.f.split_at_mut((k + 1) * m);
+            let fk = &head[k * m..];
+            for (jj, col) in tail.chunks_exact_mut(m).enumerate() {
+                let j = k + 1 + jj;
+                let fjk = fk[j];
+                if fjk == 0.0 {
+                    continue;
+                }
+                subtract_scaled(&mut col[j..], &lk[j..m], fjk);
+            }
         }
         Pivot {
             index: [self.index[k], usize::MAX],
@@ -189,11 +206,10 @@ impl Front<'_> {
         }
     }
 
-    /// Eliminates the 2x2 pivot at (k, k + 1), after the deferred updates
-    /// (which come first in pivot order); returns it.
-    fn eliminate2(&mut self, k: usize, eager: usize, scratch: &mut Scratch) -> Pivot {
+    /// Eliminates the 2x2 pivot at (k, k + 1) (with no update deferred);
+    /// returns it.
+    fn eliminate2(&mut self, k: usize, scratch: &mut Scratch) -> Pivot {
         let m = self.m;
-        scratch.deferred.apply(self.f, m, eager);
         let (a, b, c) = (self.at(k, k), self.at(k + 1, k), self.at(k + 1, k + 1));
         let det = a * c - b * b;
         let start = scratch.entries.len();
@@ -245,28 +261,38 @@ impl Front<'_> {
         pivots: &mut Vec<Pivot>,
         scratch: &mut Scratch,
     ) -> usize {
-        // The columns updated at each pivot; the rest is deferred.
-        let eager = if Deferred::takes(self.m, nfs) {
-            nfs
-        } else {
-            self.m
-        };
+        let m = self.m;
+        let lazy = Deferred::takes(m);
         let mut k = 0;
         while k < nfs {
-            let choice = self
-                .choose(k, nfs, u, tiny)
-                .or_else(|| root.then(|| self.choose(k, nfs, 0.0, tiny)).flatten());
+            // Lazily: column k gets the deferred updates and is taken if it
+            // passes (the search's first candidate); otherwise every column
+            // gets them, and the search runs on the updated front.
+            let mut choice = None;
+            if lazy {
+                scratch.deferred.apply(self.f, m, k..k + 1);
+                if self.passes_1x1(k, k, u, tiny) {
+                    choice = Some((k, None));
+                } else {
+                    scratch.deferred.apply(self.f, m, k + 1..m);
+                    scratch.deferred.clear();
+                }
+            }
+            let choice = choice.or_else(|| {
+                self.choose(k, nfs, u, tiny)
+                    .or_else(|| root.then(|| self.choose(k, nfs, 0.0, tiny)).flatten())
+            });
             match choice {
                 Some((c, None)) => {
                     self.swap(k, c);
-                    pivots.push(self.eliminate1(k, eager, scratch));
+                    pivots.push(self.eliminate1(k, lazy, scratch));
                     k += 1;
                 }
                 Some((c, Some(r))) => {
                     self.swap(k, c);
                     let r = if r == k { c } else { r };
                     self.swap(k + 1, r);
-                    pivots.push(self.eliminate2(k, eager, scratch));
+                    pivots.push(self.eliminate2(k, scratch));
                     k += 2;
                 }
                 None if root => {
@@ -283,7 +309,8 @@ impl Front<'_> {
                 None => break,
             }
         }
-        scratch.deferred.apply(self.f, self.m, eager);
+        scratch.deferred.apply(self.f, m, k..m);
+        scratch.deferred.clear();
         k
     }
 

@@ -16,7 +16,7 @@
 //! The member `kkt/hsl` builds `libhsl.so`, which exports the entry points
 //! under MA27's symbol names for any program that loads HSL at run time.
 
-pub mod contribution;
+pub mod deferred;
 pub mod factor;
 pub mod ffi;
 pub mod front;

@@ -35,42 +35,52 @@ impl Scaling {
 /// left out.
 pub fn equilibrate_into(t: &Triplets, values: &[f64], out: &mut Scaling) {
     let Scaling { s, magnitude, rows } = out;
-    magnitude.clear();
-    magnitude.extend(t.slots.iter().map(|&e| {
-        let a = values[e as usize].abs();
-        if a.is_finite() {
-            a
-        } else {
-            0.0
-        }
-    }));
     rows.clear();
     rows.resize(t.n, [1.0, 0.0]);
-    for _ in 0..SWEEPS {
+    // The first sweep (s = 1, so s_i |a_ij| s_j = |a_ij| exactly) reads the
+    // values and keeps their magnitudes for the others.
+    magnitude.clear();
+    magnitude.resize(t.pairs.len(), 0.0);
+    for ((&(i, j), &e), m) in t.pairs.iter().zip(&t.slots).zip(magnitude.iter_mut()) {
+        let a = values[e as usize].abs();
+        *m = if a.is_finite() { a } else { 0.0 };
+        raise(rows, (i as usize, j as usize), *m);
+    }
+    rescale(rows);
+    for _ in 1..SWEEPS {
         for r in rows.iter_mut() {
             r[1] = 0.0;
         }
         for (&(i, j), &a) in t.pairs.iter().zip(magnitude.iter()) {
             let (i, j) = (i as usize, j as usize);
-            let (si, sj) = (rows[i][0], rows[j][0]);
-            let v = si * a * sj;
-            // `v > max` is false for NaN: the same as `max.max(v)`.
-            if v > rows[i][1] {
-                rows[i][1] = v;
-            }
-            if v > rows[j][1] {
-                rows[j][1] = v;
-            }
+            let v = rows[i][0] * a * rows[j][0];
+            raise(rows, (i, j), v);
         }
-        for r in rows.iter_mut() {
-            let m = r[1];
-            if m > 0.0 && m < f64::INFINITY {
-                r[0] /= m.sqrt();
-            }
-        }
+        rescale(rows);
     }
     s.clear();
     s.extend(rows.iter().map(|r| r[0]));
+}
+
+/// Raises the running maxima of rows i and j to `v` (`v > max` is false
+/// for NaN: the same as `max.max(v)`), without a branch on the comparison.
+#[inline(always)]
+fn raise(rows: &mut [[f64; 2]], (i, j): (usize, usize), v: f64) {
+    let mi = rows[i][1];
+    rows[i][1] = if v > mi { v } else { mi };
+    let mj = rows[j][1];
+    rows[j][1] = if v > mj { v } else { mj };
+}
+
+/// `s_i <- s_i / sqrt(max_j |s_i a_ij s_j|)` for the rows whose maximum is
+/// positive and finite.
+fn rescale(rows: &mut [[f64; 2]]) {
+    for r in rows.iter_mut() {
+        let m = r[1];
+        if m > 0.0 && m < f64::INFINITY {
+            r[0] /= m.sqrt();
+        }
+    }
 }
 
 /// The values of `S A S` into `out`; returns `max |s_i a_ij s_j|`.
