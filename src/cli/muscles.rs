@@ -1,11 +1,14 @@
 //! The muscle-driven parts of `dmocc solve`, `check` and `compare`.
 use super::output::{with_criterion, write_trajectory_csv};
+use super::peer_nlp::PeerFiles;
 use super::progress::{install_interrupt_handler, Progress};
 use super::{exit, status_code};
 use dmocc::ocp::checks::residuals_in;
 use dmocc::ocp::criteria::criterion_by_name;
+use dmocc::ocp::muscle_driven::solve::{midpoint_states, residual_summary};
 use dmocc::ocp::muscle_driven::{
-    solve_muscle_driven_with, MuscleDrivenProblem, MuscleQuantity, MuscleSolution, MuscleTerm,
+    default_start, solve_muscle_driven_with, MuscleDrivenNlp, MuscleDrivenProblem, MuscleQuantity,
+    MuscleSolution, MuscleTerm,
 };
 use dmocc::ocp::Criterion;
 use dmocc::report::SolutionFile;
@@ -173,22 +176,80 @@ pub fn fibre_ranges(sol: &MuscleSolution) -> (f64, f64, f64, f64) {
     r
 }
 
+/// Writes the default start of `p` (the one the solve starts from, [`default_start`]) as
+/// DIR/guess.json: a muscle-driven solution file with status `initial_guess`, u_n, tau_n
+/// (the muscles' net torque along the start), a_n, e_n, the muscle forces and fibre states
+/// at the midpoints, the criteria's values and the residuals there.
+pub fn write_guess(
+    dir: &Path,
+    s: &Scenario,
+    p: &MuscleDrivenProblem,
+    label: &str,
+) -> Result<(), (u8, String)> {
+    let (it, state) = default_start(p);
+    let nlp = MuscleDrivenNlp::with_transcription(p.clone(), &it, &state, s.options.transcription)
+        .map_err(|e| (exit::INPUT, super::output::problem_error(s, &e.to_string())))?;
+    let x = nlp.start().to_vec();
+    let objective = nlp.muscle_objective(&x) + nlp.skeleton_objective(&x);
+    let sol = MuscleSolution {
+        solution: super::solve::guess_solution(s, &p.base, label.to_string(), objective, it),
+        midpoints: midpoint_states(p, &nlp.iterate(&x), &state),
+        residuals: residual_summary(&nlp, &x),
+        state,
+    };
+    let other = |e: String| (exit::OTHER, e);
+    std::fs::create_dir_all(dir)
+        .map_err(|e| other(format!("{}: cannot create: {e}", dir.display())))?;
+    let res = residuals_in(&p.base, s.options.transcription, &sol.solution.trajectory)
+        .map_err(|e| other(e.to_string()))?;
+    let mut file =
+        SolutionFile::new(&s.name, &p.base, &sol.solution, &s.dof_names, res).with_muscles(p, &sol);
+    file.criterion = label.to_string();
+    file.status = "initial_guess".into();
+    file.write(&dir.join("guess.json"))
+        .map_err(|e| other(e.to_string()))
+}
+
 /// `dmocc solve` on a muscle-driven scenario, with the scenario's criterion or the one
-/// of [`COMPARED`] named `chosen`.
+/// of [`COMPARED`] named `chosen`; `files` says which of the peer's files to write besides
+/// the solution (guess.json and nlp_start.json before the solve, timings.json after it).
 pub fn solve(
     s: &Scenario,
     p: &MuscleDrivenProblem,
     chosen: Option<&str>,
     out: Option<PathBuf>,
     quiet: bool,
+    files: PeerFiles,
 ) -> u8 {
     let chosen_problem = chosen.and_then(|c| compared_problem(p, c));
     let p = chosen_problem.as_ref().unwrap_or(p);
     let name = chosen.map_or_else(|| p.criterion_name(), str::to_string);
     let dir = out.unwrap_or_else(|| super::default_out(&s.name).join(&name));
+    let written = (if files.guess {
+        write_guess(&dir, s, p, &name)
+    } else {
+        Ok(())
+    })
+    .and_then(|()| {
+        if files.nlp {
+            super::peer_nlp::write_muscle_nlp(&dir, s, p)
+        } else {
+            Ok(())
+        }
+    });
+    if let Err((code, e)) = written {
+        say_err!("error: {e}");
+        return code;
+    }
     install_interrupt_handler();
     match solve_and_write(s, p, &dir, &name, quiet) {
         Ok((sol, _)) => {
+            if files.timings {
+                if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol.solution) {
+                    say_err!("error: {e}");
+                    return code;
+                }
+            }
             summary(&name, &sol);
             say!("  wrote {}/solution.json and trajectory.csv", dir.display());
             evaluation_error(&s.file, &sol);

@@ -10,12 +10,31 @@
 //! bounds, f~(x~_0), g~(x~_0), the number of Jacobian and Hessian nonzeros, the row groups
 //! and the Ipopt options of the solve. A bound that is infinite is written as null.
 //! `--write-timings` writes DIR/timings.json: the solve's time and its callbacks' times.
+//!
+//! On a muscle-driven scenario ([`write_muscle_nlp`]) the NLP is the one
+//! [`dmocc::ocp::muscle_driven::solve_muscle_driven_with`] hands Ipopt from the default
+//! start: [`dmocc::ocp::muscle_driven::MuscleDrivenNlp`] on the reduced transcription,
+//! wrapped by [`dmocc::ipopt::Scaled::new`] (d = 1: the muscle solve scales rows and
+//! objective only), with its muscle layout beside the factors.
 use super::exit;
 use dmocc::ipopt::{self, Problem};
+use dmocc::ocp::muscle_driven::{default_start, MuscleDrivenNlp, MuscleDrivenProblem, Skeleton};
 use dmocc::ocp::solve::TranscriptionKind;
 use dmocc::ocp::{Iterate, Transcription};
 use serde_json::{json, Value};
 use std::path::Path;
+
+/// Which of the peer's files a solve writes besides its solution (`--write-guess`,
+/// `--write-nlp`, `--write-timings`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PeerFiles {
+    /// DIR/guess.json, the start.
+    pub guess: bool,
+    /// DIR/nlp_start.json, the scaled NLP at the start.
+    pub nlp: bool,
+    /// DIR/timings.json, the solve's and its callbacks' times.
+    pub timings: bool,
+}
 
 /// Why `--write-nlp` is refused on `s` (a bad command line, exit 2): the file holds the
 /// reduced transcription's NLP (the one the CasADi peer builds), and `s` solves another
@@ -83,14 +102,75 @@ pub fn write_nlp(
         "reference_length": scales.reference_length,
     });
     value["ipopt_options"] = options(&settings);
-    let text = serde_json::to_string(&value).map_err(|e| (exit::OTHER, e.to_string()))?;
+    write_json(dir, "nlp_start.json", &value)
+}
+
+/// Writes DIR/nlp_start.json for the muscle-driven problem `p` of `s` from its default
+/// start ([`default_start`]: the torque problem's default guess for u_n, a_n = e_n = 0.05,
+/// tau_n the muscles' net torque along it), as the muscle solve hands it to Ipopt: the
+/// fields of the torque-driven file (with `variable_factors` all 1), the row groups of the
+/// skeleton and of the appended torque, activation and initial-activation rows, and
+/// `muscles` (names, M, d, N, where the appended variables and rows begin). `scaling`
+/// holds the skeleton's factors (`skeleton_objective` its own objective factor) and, as
+/// `objective`, the muscle NLP's s_f.
+pub fn write_muscle_nlp(
+    dir: &Path,
+    s: &dmocc::scenario::Scenario,
+    p: &MuscleDrivenProblem,
+) -> Result<(), (u8, String)> {
+    let fail = |e: dmocc::ocp::ProblemError| {
+        (exit::INPUT, super::output::problem_error(s, &e.to_string()))
+    };
+    let (it, state) = default_start(p);
+    let nlp =
+        MuscleDrivenNlp::with_transcription(p.clone(), &it, &state, TranscriptionKind::Reduced)
+            .map_err(fail)?;
+    let groups: Vec<Value> = nlp
+        .row_groups()
+        .iter()
+        .map(|(first, count, kind)| json!([first, count, kind]))
+        .collect();
+    let Skeleton::Reduced(t) = nlp.skeleton() else {
+        unreachable!("the reduced transcription was asked for")
+    };
+    let scales = t.scaling_factors().clone();
+    let l = nlp.layout().clone();
+    let mut value = dump(&mut ipopt::Scaled::new(nlp));
+    value["lifted_jerk"] = json!(false);
+    value["row_groups"] = json!(groups);
+    value["scaling"] = json!({
+        "objective": value["objective_factor"],
+        "skeleton_objective": scales.objective,
+        "dynamics": scales.dynamics,
+        "target": scales.target,
+        "reference_torque": scales.reference_torque,
+        "reference_length": scales.reference_length,
+    });
+    value["muscles"] = json!({
+        "names": p.muscles.names(),
+        "count": l.muscles,
+        "dofs": l.dofs,
+        "intervals": l.intervals,
+        "base_variables": l.base_variables,
+        "base_rows": l.base_rows,
+        "reserves": l.reserves,
+        "criterion": p.criterion_name(),
+    });
+    let settings = dmocc::ocp::solve::prescaled_settings(&s.options.settings);
+    value["ipopt_options"] = options(&settings);
+    write_json(dir, "nlp_start.json", &value)
+}
+
+/// Writes `value` as DIR/NAME (creating DIR).
+fn write_json(dir: &Path, name: &str, value: &Value) -> Result<(), (u8, String)> {
+    let text = serde_json::to_string(value).map_err(|e| (exit::OTHER, e.to_string()))?;
     std::fs::create_dir_all(dir).map_err(|e| {
         (
             exit::OTHER,
             format!("{}: cannot create: {e}", dir.display()),
         )
     })?;
-    let path = dir.join("nlp_start.json");
+    let path = dir.join(name);
     std::fs::write(&path, text).map_err(|e| {
         (
             exit::OTHER,
@@ -115,19 +195,7 @@ pub fn write_timings(dir: &Path, sol: &dmocc::ocp::solve::OcpSolution) -> Result
             "h": one(&t.h),
         },
     });
-    std::fs::create_dir_all(dir).map_err(|e| {
-        (
-            exit::OTHER,
-            format!("{}: cannot create: {e}", dir.display()),
-        )
-    })?;
-    let path = dir.join("timings.json");
-    std::fs::write(&path, value.to_string()).map_err(|e| {
-        (
-            exit::OTHER,
-            format!("{}: cannot write: {e}", path.display()),
-        )
-    })
+    write_json(dir, "timings.json", &value)
 }
 
 /// The scaled problem at its start: sizes, factors, bounds, x~_0, f~(x~_0), g~(x~_0).

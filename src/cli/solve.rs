@@ -29,11 +29,11 @@ pub struct SolveArgs {
     write_guess: bool,
     /// Also write the scaled NLP as Ipopt is handed it at the start (factors, bounds,
     /// x_0, f(x_0), g(x_0), options) as DIR/nlp_start.json, for the CasADi peer
-    /// (benches/peer; torque-driven scenarios, transcription = "reduced").
+    /// (benches/peer; torque- and muscle-driven scenarios, transcription = "reduced").
     #[arg(long)]
     write_nlp: bool,
     /// Also write the solve's time and the time in each NLP callback as
-    /// DIR/timings.json (for the CasADi peer's race, benches/peer; torque-driven scenarios).
+    /// DIR/timings.json (for the CasADi peer's race, benches/peer).
     #[arg(long)]
     write_timings: bool,
     /// Re-solve on grids of 2N, 4N, ... from the interpolated solution until the objective
@@ -51,14 +51,12 @@ pub struct SolveArgs {
     jobs: super::jobs::JobsArgs,
 }
 
-/// The first option given that a muscle-driven solve does not honour.
+/// The first option given that a muscle-driven solve does not honour (`--write-guess`,
+/// `--write-nlp` and `--write-timings` it does: see [`super::muscles::solve`]).
 fn unsupported_on_muscles(a: &SolveArgs) -> Option<&'static str> {
     [
         (a.warm_start.is_some(), "--warm-start"),
         (a.refine.is_some(), "--refine"),
-        (a.write_guess, "--write-guess"),
-        (a.write_nlp, "--write-nlp"),
-        (a.write_timings, "--write-timings"),
         (
             a.overrides.starts.is_some_and(|k| k > 1),
             "--starts above 1",
@@ -94,12 +92,22 @@ pub fn run(a: SolveArgs) -> u8 {
                 );
                 return exit::USAGE;
             }
+            if let Some(e) = a.write_nlp.then(|| super::peer_nlp::refusal(&s)).flatten() {
+                say_err!("error: {e}");
+                return exit::USAGE;
+            }
+            let files = super::peer_nlp::PeerFiles {
+                guess: a.write_guess,
+                nlp: a.write_nlp,
+                timings: a.write_timings,
+            };
             return super::muscles::solve(
                 &s,
                 p,
                 muscle_criterion,
                 a.out.clone(),
                 a.overrides.quiet,
+                files,
             );
         }
         (None, Some(m)) => {
@@ -298,7 +306,6 @@ fn write_guess(
     s: &dmocc::scenario::Scenario,
     guess: dmocc::ocp::Iterate,
 ) -> Result<(), (u8, String)> {
-    use dmocc::ocp::solve::{OcpSolution, StartSummary};
     let nlp = dmocc::ocp::Transcription::new(s.problem.clone(), &guess)
         .map_err(|e| (exit::INPUT, super::output::problem_error(s, &e.to_string())))?;
     std::fs::create_dir_all(dir).map_err(|e| {
@@ -308,15 +315,46 @@ fn write_guess(
         )
     })?;
     let objective = s.problem.criterion.value(&nlp.context(), &guess);
-    let pseudo = OcpSolution {
+    let pseudo = guess_solution(
+        s,
+        &s.problem,
+        s.problem.criterion.name(),
+        objective,
+        guess.clone(),
+    );
+    let res = dmocc::ocp::checks::residuals(&nlp, &guess);
+    let mut file =
+        dmocc::report::SolutionFile::new(&s.name, &s.problem, &pseudo, &s.dof_names, res);
+    file.status = "initial_guess".into();
+    file.write(&dir.join("guess.json"))
+        .map_err(|e| (exit::OTHER, e.to_string()))
+}
+
+/// The starting trajectory `guess` of `problem` as a solution (no iteration, no time), for
+/// the solution file that `--write-guess` writes with status `initial_guess`.
+pub(super) fn guess_solution(
+    s: &dmocc::scenario::Scenario,
+    problem: &dmocc::ocp::OptimalControlProblem,
+    criterion: String,
+    objective: f64,
+    guess: dmocc::ocp::Iterate,
+) -> dmocc::ocp::solve::OcpSolution {
+    use dmocc::ocp::solve::{OcpSolution, StartSummary};
+    let quality = dmocc::ocp::quality::assess(
+        problem,
+        &guess,
+        s.options.transcription.forcing(),
+        &Default::default(),
+    );
+    OcpSolution {
         transcription: Default::default(),
-        criterion: s.problem.criterion.name(),
+        criterion,
         status: dmocc::ipopt::Status::Succeeded,
         objective,
         iterations: 0,
         solve_seconds: 0.0,
         callback_times: Default::default(),
-        trajectory: guess.clone(),
+        trajectory: guess,
         history: Vec::new(),
         starts: StartSummary {
             tried: 0,
@@ -329,17 +367,6 @@ fn write_guess(
         error: None,
         scale_check: Default::default(),
         kkt: Default::default(),
-        quality: dmocc::ocp::quality::assess(
-            &s.problem,
-            &guess,
-            s.options.transcription.forcing(),
-            &Default::default(),
-        ),
-    };
-    let res = dmocc::ocp::checks::residuals(&nlp, &guess);
-    let mut file =
-        dmocc::report::SolutionFile::new(&s.name, &s.problem, &pseudo, &s.dof_names, res);
-    file.status = "initial_guess".into();
-    file.write(&dir.join("guess.json"))
-        .map_err(|e| (exit::OTHER, e.to_string()))
+        quality,
+    }
 }

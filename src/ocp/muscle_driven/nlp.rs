@@ -160,6 +160,22 @@ impl MuscleDrivenNlp {
         &self.layout
     }
 
+    /// Every row group (first row, count, kind) in row order: the torque transcription's,
+    /// then `torque` (tau_n - sum_m r_m F_m - rho_n = 0, N d rows), `activation` (the
+    /// midpoint rows, N M) and `initial_activation` (a_0 - e_0 = 0, M).
+    pub fn row_groups(&self) -> Vec<(usize, usize, &'static str)> {
+        let l = &self.layout;
+        let mut out = self.inner.row_groups();
+        out.push((l.torque_row(0, 0), l.intervals * l.dofs, "torque"));
+        out.push((
+            l.activation_row(0, 0),
+            l.intervals * l.muscles,
+            "activation",
+        ));
+        out.push((l.initial_row(0), l.muscles, "initial_activation"));
+        out
+    }
+
     /// The starting point.
     pub fn start(&self) -> &[f64] {
         &self.start

@@ -201,6 +201,14 @@ impl Skeleton {
         }
     }
 
+    /// The transcription's row groups (first row, count, kind), in row order.
+    pub fn row_groups(&self) -> Vec<(usize, usize, &'static str)> {
+        match self {
+            Skeleton::Reduced(t) => t.row_groups(),
+            Skeleton::Redundant(t) => t.row_groups(),
+        }
+    }
+
     /// The largest unscaled residual of each equality row group at x (path constraints and
     /// joint-angle bounds left out), in the transcription's own rows.
     pub fn residual_groups(&self, x: &[f64]) -> Vec<(String, f64)> {
