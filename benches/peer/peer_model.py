@@ -14,7 +14,8 @@ system.rs), read from the scenario TOML with tomllib:
 - joint springs and dampers per degree of freedom (stiffness, damping, rest_deg).
 
 Spherical and free joints and given mass properties are not modelled (no raced scenario
-has them): they stop with a message.
+has them): they stop with a message. The skeleton of a muscle-driven scenario is read the
+same way (`Model(path, muscles=True)`); its muscles are muscle_casadi.py's.
 """
 import math
 import tomllib
@@ -99,11 +100,13 @@ def matvec(a, v):
 class Model:
     """The scenario's system and problem data (SI units, radians)."""
 
-    def __init__(self, path):
+    def __init__(self, path, muscles=False):
+        """`muscles`: the caller models the scenario's [[muscles]] itself (muscle_casadi.py);
+        otherwise a muscle-driven scenario stops with a message."""
         with open(path, "rb") as f:
             self.spec = spec = tomllib.load(f)
-        if spec.get("muscles"):
-            raise SystemExit(f"peer: {path}: muscle-driven scenarios are not modelled")
+        if spec.get("muscles") and not muscles:
+            raise SystemExit(f"peer: {path}: muscle-driven scenarios are modelled by muscle_casadi.py")
         self.gravity = np.array(spec.get("gravity", [0.0, 0.0, -9.81]), dtype=float)
         self.bodies = []
         for b in spec["bodies"]:
