@@ -1,20 +1,24 @@
 #!/usr/bin/env python3
 """dmocc against CasADi on any scenario tree, alternating, on the same machine.
 
-    python3 benches/peer/race.py [--cases index_finger:50,100,200,400 two_link_arm five_finger_hand]
-                                 [--criteria min_effort,min_jerk] [--repeat 1]
+    python3 benches/peer/race.py [--cases index_finger:50,100,200,400 two_link_arm five_finger_hand
+                                          index_finger_muscles:50,100,200,400]
+                                 [--criteria min_effort,min_jerk,min_excitation] [--repeat 1]
                                  [--linear-solvers mumps,dmocc]
 
 A case is a scenario name in scenarios/ (or a path), optionally with grids after a colon
-(default: the file's N). For each case, N and criterion:
+(default: the file's N). A scenario with [[muscles]] is raced with the muscle criteria
+(min_excitation, min_activation) against muscle_casadi.py, any other with the torque
+criteria against dmocc_casadi.py; --criteria lists either kind (each case takes those of
+its kind; default: all of its kind). For each case, N and criterion:
 1. `target/release/dmocc solve SCENARIO --criterion C [--intervals N] --starts 1
    --write-guess --write-nlp --out DIR --quiet` writes the start (guess.json) and the
    scaled NLP at the start (nlp_start.json; not timed);
 2. the timed runs alternate (the order flips from run to run): dmocc
    (`dmocc solve ... --starts 1 --jobs 1 --out DIR/run --quiet`; its solve_seconds from
    solution.json, the IpoptSolve calls with callbacks, and the process wall time), and the
-   CasADi model (dmocc_casadi.py in its own process: the solver call, the graph
-   construction with nlpsol as "build", and the process wall time).
+   CasADi model (dmocc_casadi.py or muscle_casadi.py in its own process: the solver call,
+   the graph construction with nlpsol as "build", and the process wall time).
 Build dmocc first with `cargo build --release`.
 
 The table proves that the two solve the same problem: the objectives at the optimum and
@@ -38,7 +42,9 @@ VENV = os.path.join(HERE, ".venv")
 PY = os.path.join(VENV, "bin", "python")
 DMOCC = os.path.join(ROOT, "target", "release", "dmocc")
 CRITERIA = ["min_effort", "min_torque_change", "min_kinetic_energy", "min_jerk"]
-CASES = ["index_finger:50,100,200,400", "two_link_arm", "five_finger_hand"]
+MUSCLE_CRITERIA = ["min_excitation", "min_activation"]
+CASES = ["index_finger:50,100,200,400", "two_link_arm", "five_finger_hand",
+         "index_finger_muscles:50,100,200,400"]
 
 
 def ensure_venv():
@@ -56,6 +62,21 @@ def scenario_path(name):
     if os.path.exists(name):
         return name
     return os.path.join(ROOT, "scenarios", f"{name}.toml")
+
+
+def has_muscles(scenario):
+    """Whether the scenario file has [[muscles]] (a muscle-driven problem)."""
+    import tomllib
+    with open(scenario, "rb") as f:
+        return bool(tomllib.load(f).get("muscles"))
+
+
+def case_criteria(scenario, requested):
+    """The criteria of `requested` (None: all) that the scenario's kind takes."""
+    kind = MUSCLE_CRITERIA if has_muscles(scenario) else CRITERIA
+    if requested is None:
+        return kind
+    return [c for c in requested if c in kind]
 
 
 def dmocc_args(scenario, criterion, n, out, linear_solver="mumps"):
@@ -89,9 +110,11 @@ def run_dmocc(scenario, criterion, n, out, linear_solver):
 
 
 def run_casadi(scenario, criterion, out):
-    """Runs the CasADi model; returns (result dict, whole-process seconds)."""
+    """Runs the CasADi model (muscle_casadi.py for a muscle criterion); returns (result
+    dict, whole-process seconds)."""
+    script = "muscle_casadi.py" if criterion in MUSCLE_CRITERIA else "dmocc_casadi.py"
     t0 = time.perf_counter()
-    r = subprocess.run([PY, os.path.join(HERE, "dmocc_casadi.py"), scenario, criterion, out,
+    r = subprocess.run([PY, os.path.join(HERE, script), scenario, criterion, out,
                         "--json"], check=False, capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if r.returncode != 0:
@@ -153,6 +176,28 @@ def print_solver_table(rows, solvers):
               f"| {' | '.join(cells)} | {' | '.join(rr)} | {rel:.1e} |")
 
 
+def print_muscle_table(rows):
+    """The muscle cases' row checks by group: at the start (nlp_start.json; the muscle rows
+    vanish there) and at dmocc's optimum (the peer's rows there)."""
+    muscle = [r for r in rows if "g0_groups" in r[4][0]]
+    if not muscle:
+        return
+    kinds = ["skeleton", "torque", "activation", "initial_activation"]
+    print("\nMuscle cases: the peer's scaled rows by group, |g~_peer - g~_dmocc| at the start "
+          "(largest absolute) and the peer's largest scaled violation at dmocc's optimum; "
+          "J rel. the peer's J there against dmocc's objective.\n")
+    print("| scenario | N | criterion | " + " | ".join(f"start: {k}" for k in kinds) + " | "
+          + " | ".join(f"optimum: {k}" for k in kinds) + " | optimum: J rel. |")
+    print("|---" * (4 + 2 * len(kinds)) + "|")
+    for name, n, criterion, _, (cs, _) in muscle:
+        start = " | ".join(f"{cs['g0_groups'][k][0]:.1e}" for k in kinds)
+        opt = cs.get("dmocc_optimum_rows", {})
+        at = " | ".join(f"{opt[k]:.1e}" if k in opt else "-" for k in kinds)
+        j = cs.get("dmocc_optimum_j_rel")
+        print(f"| {name} | {n} | {criterion} | {start} | {at} | "
+              f"{'-' if j is None else f'{j:.1e}'} |")
+
+
 def print_table(rows, repeat, version, solver):
     print(f"dmocc (Debian Ipopt 3.11.9, linear solver {solver}) vs CasADi {version} (bundled Ipopt), "
           f"{os.cpu_count()} cores, one start, best of {repeat} run(s) per cell\n")
@@ -201,13 +246,20 @@ def main():
     ap.add_argument("--cases", nargs="+", default=CASES)
     ap.add_argument("--n", type=int, nargs="+",
                     help="the index finger on these grids (as --cases index_finger:N1,N2,..)")
-    ap.add_argument("--criteria", default=",".join(CRITERIA))
+    ap.add_argument("--criteria", default=None,
+                    help="comma-separated; default: the torque criteria "
+                    f"({','.join(CRITERIA)}) on torque-driven cases, the muscle criteria "
+                    f"({','.join(MUSCLE_CRITERIA)}) on muscle-driven ones")
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell (the best time is kept)")
     ap.add_argument("--linear-solvers", default="mumps",
                     help="dmocc's linear solvers to race, e.g. mumps,dmocc (the first one "
                     "fills the main table; with more than one, a second table compares them)")
     a = ap.parse_args()
     solvers = list(dict.fromkeys(a.linear_solvers.split(",")))
+    requested = a.criteria.split(",") if a.criteria else None
+    if requested and any(c not in CRITERIA + MUSCLE_CRITERIA for c in requested):
+        raise SystemExit(f"--criteria: {a.criteria!r}: expected names among "
+                         f"{', '.join(CRITERIA + MUSCLE_CRITERIA)}")
     if any(s not in ("mumps", "dmocc") for s in solvers):
         raise SystemExit(f"--linear-solvers: {a.linear_solvers!r}: expected mumps, dmocc or both")
     if a.n:
@@ -221,7 +273,7 @@ def main():
             name, _, grids = case.partition(":")
             grid = [int(v) for v in grids.split(",")] if grids else [None]
             scenario = scenario_path(name)
-            for criterion in a.criteria.split(","):
+            for criterion in case_criteria(scenario, requested):
                 for n in grid:
                     out = os.path.join(tmp, f"{os.path.basename(name)}_{criterion}_{n}")
                     d, c, turn = race_cell(scenario, criterion, n, out, a.repeat, turn, solvers)
@@ -229,9 +281,12 @@ def main():
                     rows.append((os.path.basename(name).removesuffix(".toml"), c[0]["N"],
                                  criterion, d, c))
                     print(f"  {name} {criterion} N={c[0]['N']} done", file=sys.stderr)
+    if not rows:
+        raise SystemExit("no case takes the criteria asked for")
     print_table(rows, a.repeat, version, solvers[0])
     if len(solvers) > 1:
         print_solver_table(rows, solvers)
+    print_muscle_table(rows)
 
 
 if __name__ == "__main__":
