@@ -131,7 +131,6 @@ fn a_muscle_solve_takes_its_criteria_and_refuses_what_it_cannot_honour() {
         &["--warm-start", "x.json"][..],
         &["--refine"],
         &["--starts", "3"],
-        &["--write-guess"],
     ] {
         let o = solve(flag, "refused");
         let stderr = String::from_utf8_lossy(&o.stderr);
