@@ -307,10 +307,18 @@ def dmocc_optimum(nlp, folder, fg, sf, sr):
 
 def solve(scenario, criterion, folder):
     """Builds, checks and solves; returns a dict of results."""
-    with open(os.path.join(folder, "guess.json")) as f:
-        guess = json.load(f)
-    with open(os.path.join(folder, "nlp_start.json")) as f:
-        dump = json.load(f)
+    files = {}
+    for name in ("guess.json", "nlp_start.json"):
+        path = os.path.join(folder, name)
+        if not os.path.exists(path):
+            raise SystemExit(f"peer: {path} is missing: run `dmocc solve {scenario} --criterion "
+                             f"{criterion} --starts 1 --write-guess --write-nlp --out {folder}`")
+        with open(path) as f:
+            files[name] = json.load(f)
+    guess, dump = files["guess.json"], files["nlp_start.json"]
+    if "muscles" not in dump or dump["muscles"]["criterion"] != criterion:
+        raise SystemExit(f"peer: {folder}/nlp_start.json is not the muscle NLP of {criterion} "
+                         f"(it holds {dump.get('muscles', {}).get('criterion', 'a torque-driven NLP')})")
     t0 = time.perf_counter()
     model = Model(scenario, muscles=True)
     model.intervals = int(guess["N"])
