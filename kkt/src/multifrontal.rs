@@ -18,6 +18,9 @@ use crate::front::{Front, Pivot, Scratch};
 use crate::ldl::ROOT;
 use crate::supernodes::Tree;
 
+/// Largest front zeroed whole (one fill) rather than column by column.
+const WHOLE_FILL: usize = 16;
+
 /// The factor in pivot numbering.
 #[derive(Debug, Clone, Default)]
 pub struct Blocks {
@@ -125,8 +128,12 @@ pub fn factorize_into(tree: &Tree, values: &[f64], u: f64, tiny: f64, b: &mut Bu
         if b.front.len() < m * m {
             b.front.resize(m * m, 0.0);
         }
-        for j in 0..m {
-            b.front[j * m + j..(j + 1) * m].fill(0.0);
+        if m <= WHOLE_FILL {
+            b.front[..m * m].fill(0.0);
+        } else {
+            for j in 0..m {
+                b.front[j * m + j..(j + 1) * m].fill(0.0);
+            }
         }
         // A's entries (i, j), i >= j, of the front's columns: row i is one of
         // them or of struct(S), after j in the front (delayed rows are

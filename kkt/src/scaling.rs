@@ -39,7 +39,7 @@ pub fn equilibrate_into(t: &Triplets, values: &[f64], out: &mut Scaling) {
     rows.resize(t.n, [1.0, 0.0]);
     // The first sweep (s = 1, so s_i |a_ij| s_j = |a_ij| exactly) reads the
     // values and keeps their magnitudes for the others.
-    magnitude.clear();
+    // Every entry is written below: resizing keeps the storage unfilled.
     magnitude.resize(t.pairs.len(), 0.0);
     for ((&(i, j), &e), m) in t.pairs.iter().zip(&t.slots).zip(magnitude.iter_mut()) {
         let a = values[e as usize].abs();
@@ -83,9 +83,9 @@ fn rescale(rows: &mut [[f64; 2]]) {
     }
 }
 
-/// The values of `S A S` into `out`; returns `max |s_i a_ij s_j|`.
+/// The values of `S A S` into `out` (by triplet; the entries out of range
+/// are left as they were, and never read); returns `max |s_i a_ij s_j|`.
 pub fn scaled_into(t: &Triplets, values: &[f64], s: &[f64], out: &mut Vec<f64>) -> f64 {
-    out.clear();
     out.resize(t.entries.len(), 0.0);
     let mut amax = 0.0f64;
     for (&(i, j), &e) in t.pairs.iter().zip(&t.slots) {
