@@ -88,22 +88,31 @@ pub fn with_storage<R>(f: impl FnOnce(&mut Storage) -> R) -> R {
 
 /// [`with_storage`], keeping the storage after the call only if it holds at
 /// most `max_bytes`.
+/// A call made while the storage is borrowed (a nested call) or already
+/// destroyed (a thread-local destructor) gets fresh storage.
 pub fn with_storage_kept<R>(max_bytes: usize, f: impl FnOnce(&mut Storage) -> R) -> R {
-    STORAGE.with(|s| match s.try_borrow_mut() {
-        Ok(mut storage) => {
-            let r = f(&mut storage);
-            if storage.bytes() > max_bytes {
-                *storage = Storage::default();
-            }
-            r
+    let mut f = Some(f);
+    let kept = STORAGE.try_with(|s| {
+        let mut storage = s.try_borrow_mut().ok()?;
+        let r = f.take()?(&mut storage);
+        if storage.bytes() > max_bytes {
+            *storage = Storage::default();
         }
-        Err(_) => f(&mut Storage::default()),
-    })
+        Some(r)
+    });
+    match (kept, f) {
+        (Ok(Some(r)), _) => r,
+        (_, Some(f)) => f(&mut Storage::default()),
+        (_, None) => unreachable!("`f` is taken only by a call that returns its result"),
+    }
 }
 
-/// Bytes this thread's factorisation storage holds.
+/// Bytes this thread's factorisation storage holds (0 while it is borrowed
+/// or after it is destroyed).
 pub fn kept_bytes() -> usize {
-    STORAGE.with(|s| s.try_borrow().map_or(0, |st| st.bytes()))
+    STORAGE
+        .try_with(|s| s.try_borrow().map_or(0, |st| st.bytes()))
+        .unwrap_or(0)
 }
 
 impl Storage {
