@@ -85,8 +85,8 @@ pub fn load<'a>(n: usize, a: &'a [f64], iw: &'a [i32]) -> Option<Stored<'a>> {
     let valid = lp.windows(2).all(|w| w[0] <= w[1])
         && lp[0] == 0
         && lp[n] as usize == lnz
-        && li.iter().all(|&i| i >= 0 && (i as usize) < n)
-        && order.iter().all(|&i| i >= 0 && (i as usize) < n)
+        && indices_below(li, n)
+        && indices_below(order, n)
         && kind.iter().all(|&k| (0..=2).contains(&k));
     valid.then(|| Stored {
         lp,
@@ -98,6 +98,13 @@ pub fn load<'a>(n: usize, a: &'a [f64], iw: &'a [i32]) -> Option<Stored<'a>> {
         scale: &a[2 * n..3 * n],
         lx: &a[3 * n..3 * n + lnz],
     })
+}
+
+/// Whether every index is in `0..n` (as `u32`, a negative index is at
+/// least 2^31; the fold has no early exit, so it runs by SIMD lanes).
+fn indices_below(idx: &[i32], n: usize) -> bool {
+    let n = u32::try_from(n).unwrap_or(u32::MAX);
+    idx.iter().fold(true, |ok, &i| ok & ((i as u32) < n))
 }
 
 impl Stored<'_> {
