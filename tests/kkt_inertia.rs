@@ -5,7 +5,7 @@
 //! the failure paths Ipopt reacts to (IFLAG = 3 singular, -3 / -4 workspace
 //! too small, then a successful retry with the length returned in INFO(2)).
 
-use dmocc_kkt::ma27;
+use dmocc_kkt::{ma27, workspace};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -493,4 +493,37 @@ fn kept_storage_is_freed_above_its_limit() {
     })
     .join()
     .expect("the thread's assertions hold");
+}
+
+#[test]
+fn a_solve_on_corrupted_workspace_is_refused() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let m = banded_kkt(16, 3, 1.0, 0.0, &mut rng);
+    let s = Sym::from_dense(&m);
+    let out = factorise(&s, 5.0, 5.0);
+    assert_eq!(out.iflag, 0);
+    let n = s.n;
+    let lnz = out.iw[2] as usize;
+    assert!(lnz > 0);
+    let solve = |iw: &[i32]| {
+        let (mut rhs, mut w) = (vec![1.0; n], vec![0.0; n]);
+        ma27::solve(n as i32, &out.a, iw, &mut w, &mut rhs).then_some(rhs)
+    };
+    let rhs = solve(&out.iw).expect("the stored factor solves");
+    assert!(rhs.iter().all(|x| x.is_finite()));
+    // An index of L or of the pivot order outside 0..n (negative or n) is
+    // refused, wherever it is.
+    let li = workspace::HEADER + n + 1;
+    let order = li + lnz;
+    for at in [li, li + lnz / 2, li + lnz - 1, order, order + n - 1] {
+        for bad in [-1, n as i32, i32::MIN] {
+            let mut iw = out.iw.clone();
+            iw[at] = bad;
+            assert!(solve(&iw).is_none(), "IW({at}) = {bad} accepted");
+        }
+    }
+    // So is another order or a missing mark.
+    let mut iw = out.iw.clone();
+    iw[0] = 0;
+    assert!(solve(&iw).is_none());
 }

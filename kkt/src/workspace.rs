@@ -13,7 +13,8 @@ use crate::multifrontal::{self, Blocks};
 
 /// Marks an `IW` written by this library ("KKT2").
 pub const MAGIC: i32 = 0x4b4b_5432;
-const HEADER: usize = 5;
+/// Entries of `IW` before `Lp`: MAGIC, n, lnz, negative, rank.
+pub const HEADER: usize = 5;
 
 /// Length of `A` needed for a factor with `lnz` entries of `L`.
 pub fn la_needed(n: usize, lnz: usize) -> usize {
