@@ -6,7 +6,8 @@
 //! ratio (a failed solve prints its error).
 //!
 //! Run: `cargo run --release --example bench_kkt -- [--n 50 100 ...] [--repeat R]
-//! [--hand-max N]` (default N = 50 100 200 400 800, best of R = 1 runs each, the hand
+//! [--hand-max N]` (default N = 50 100 200 400 800, best of R = 1 runs each, the two
+//! solvers alternating run by run, the hand
 //! at every N up to `--hand-max`, default 800).
 use dmocc::ipopt::Settings;
 use dmocc::ocp::index_finger::index_finger_problem;
@@ -42,24 +43,31 @@ fn args() -> (Vec<usize>, usize, usize) {
     (ns, repeat.max(1), hand_max)
 }
 
+/// The fastest of `repeat` solves with each of `settings` (MUMPS, then dmocc's solver),
+/// the solvers alternating (a, b, a, b, ...) so that a slow spell of the machine falls on
+/// both.
 fn best_of(
     problem: &OptimalControlProblem,
-    settings: &Settings,
+    settings: [&Settings; 2],
     repeat: usize,
-) -> Result<OcpSolution, String> {
+) -> [Result<OcpSolution, String>; 2] {
     let guess = default_guess(problem);
-    let mut best: Option<OcpSolution> = None;
+    let mut best: [Result<OcpSolution, String>; 2] = [Err("no run".into()), Err("no run".into())];
     for _ in 0..repeat {
-        let sol =
-            solve_from(problem, &guess, settings, &mut |_| true).map_err(|e| e.to_string())?;
-        if best
-            .as_ref()
-            .is_none_or(|b| sol.solve_seconds < b.solve_seconds)
-        {
-            best = Some(sol);
+        for (s, b) in settings.iter().zip(best.iter_mut()) {
+            match solve_from(problem, &guess, s, &mut |_| true) {
+                Ok(sol) => {
+                    if b.as_ref()
+                        .map_or(true, |b| sol.solve_seconds < b.solve_seconds)
+                    {
+                        *b = Ok(sol);
+                    }
+                }
+                Err(e) => *b = Err(e.to_string()),
+            }
         }
     }
-    best.ok_or_else(|| "no run".into())
+    best
 }
 
 /// One row of the table: both solves, or the error of the one that failed.
@@ -68,10 +76,8 @@ fn row(name: &str, n: usize, problem: &OptimalControlProblem, mumps: &Settings, 
         linear_solver: Some("dmocc".into()),
         ..mumps.clone()
     };
-    let (a, b) = match (
-        best_of(problem, mumps, repeat),
-        best_of(problem, &ours, repeat),
-    ) {
+    let [a, b] = best_of(problem, [mumps, &ours], repeat);
+    let (a, b) = match (a, b) {
         (Ok(a), Ok(b)) => (a, b),
         (a, b) => {
             println!(
