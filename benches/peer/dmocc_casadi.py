@@ -315,33 +315,42 @@ def solve(scenario, criterion, folder):
     opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
     solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
     build_seconds = time.perf_counter() - t0
-    jac_nnz = solver.get_function("nlp_jac_g").sparsity_out(1).nnz()
-    hess_nnz = solver.get_function("nlp_hess_l").sparsity_out(0).nnz()
     x0 = d * x_start
     checks = start_checks(nlp, dump, ca.Function("fg", [xs], [f, gs]), x0)
     checks["scaling_gap"] = scaling_gap(dump, x0, sf, sr, d, tau_ref)
-    lbx, ubx = nlp.x_lower * d, nlp.x_upper * d
-    lbg, ubg = nlp.g_lower * sr, nlp.g_upper * sr
+    return run_solver(solver, (xs, report), x0, (nlp, d, sr),
+                      (scenario, criterion, model.intervals, build_seconds), checks)
+
+
+def run_solver(solver, objective, x0, scaled, case, checks):
+    """Solves from x0 within the scaled bounds and returns the race's result row.
+
+    objective = (xs, the expression reported as the objective), scaled = (nlp, d, s_r):
+    bounds lbx = x_lower d, lbg = g_lower s_r (and the upper ones); case = (scenario path,
+    criterion, N, build seconds); checks: the start checks, appended to the row."""
+    xs, expr = objective
+    nlp, d, sr = scaled
+    scenario, criterion, intervals, build_seconds = case
     t1 = time.perf_counter()
-    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    sol = solver(x0=x0, lbx=nlp.x_lower * d, ubx=nlp.x_upper * d,
+                 lbg=nlp.g_lower * sr, ubg=nlp.g_upper * sr)
     solve_seconds = time.perf_counter() - t1
     stats = solver.stats()
-    objective = float(ca.Function("r", [xs], [report])(sol["x"]))
     callbacks = sum(v for k, v in stats.items()
                     if k.startswith("t_wall_nlp_") and isinstance(v, float))
     return {
         "scenario": os.path.basename(scenario),
         "criterion": criterion,
-        "N": model.intervals,
+        "N": intervals,
         "status": stats.get("return_status"),
         "success": bool(stats.get("success")),
-        "objective": objective,
+        "objective": float(ca.Function("objective", [xs], [expr])(sol["x"])),
         "iterations": int(stats.get("iter_count", -1)),
         "solve_seconds": solve_seconds,
         "build_seconds": build_seconds,
         "callback_seconds": callbacks,
-        "jacobian_nonzeros": jac_nnz,
-        "hessian_nonzeros": hess_nnz,
+        "jacobian_nonzeros": solver.get_function("nlp_jac_g").sparsity_out(1).nnz(),
+        "hessian_nonzeros": solver.get_function("nlp_hess_l").sparsity_out(0).nnz(),
         "variables": nlp.nx,
         "constraints": int(nlp.g.shape[0]),
         "casadi": ca.__version__,
@@ -349,10 +358,12 @@ def solve(scenario, criterion, folder):
     }
 
 
-def main():
+def main(solve=None, doc=None):
+    """`PEER SCENARIO CRITERION FOLDER [--json]`: solve and print the result row."""
+    solve, doc = solve or globals()["solve"], doc or __doc__
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     if len(args) != 3:
-        raise SystemExit(__doc__)
+        raise SystemExit(doc)
     r = solve(*args)
     if "--json" in sys.argv:
         print(json.dumps(r))

@@ -67,7 +67,8 @@ import casadi as ca
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dmocc_casadi import Nlp, scaling as skeleton_scaling, scaling_gap, start_checks  # noqa: E402
+from dmocc_casadi import (  # noqa: E402
+    Nlp, main as peer_main, run_solver, scaling as skeleton_scaling, scaling_gap, start_checks)
 from peer_model import Model  # noqa: E402
 
 CRITERIA = ["min_excitation", "min_activation"]
@@ -334,54 +335,15 @@ def solve(scenario, criterion, folder):
     opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
     solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
     build_seconds = time.perf_counter() - t0
-    jac_nnz = solver.get_function("nlp_jac_g").sparsity_out(1).nnz()
-    hess_nnz = solver.get_function("nlp_hess_l").sparsity_out(0).nnz()
     x0 = d * x_start
     fg = ca.Function("fg", [xs], [f, gs])
     checks = start_checks(nlp, dump, fg, x0)
     checks["scaling_gap"] = scaling_gap(dump, x0, sf, sr, d, tau_ref)
     checks["g0_groups"] = group_gaps(nlp, dump, np.asarray(fg(x0)[1]).ravel())
     checks.update(dmocc_optimum(nlp, folder, fg, sf, sr))
-    lbx, ubx = nlp.x_lower * d, nlp.x_upper * d
-    lbg, ubg = nlp.g_lower * sr, nlp.g_upper * sr
-    t1 = time.perf_counter()
-    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    solve_seconds = time.perf_counter() - t1
-    stats = solver.stats()
-    objective = float(ca.Function("J", [xs], [J])(sol["x"]))
-    callbacks = sum(v for k, v in stats.items()
-                    if k.startswith("t_wall_nlp_") and isinstance(v, float))
-    return {
-        "scenario": os.path.basename(scenario),
-        "criterion": criterion,
-        "N": model.intervals,
-        "status": stats.get("return_status"),
-        "success": bool(stats.get("success")),
-        "objective": objective,
-        "iterations": int(stats.get("iter_count", -1)),
-        "solve_seconds": solve_seconds,
-        "build_seconds": build_seconds,
-        "callback_seconds": callbacks,
-        "jacobian_nonzeros": jac_nnz,
-        "hessian_nonzeros": hess_nnz,
-        "variables": nlp.nx,
-        "constraints": int(nlp.g.shape[0]),
-        "casadi": ca.__version__,
-        **checks,
-    }
-
-
-def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    if len(args) != 3:
-        raise SystemExit(__doc__)
-    r = solve(*args)
-    if "--json" in sys.argv:
-        print(json.dumps(r))
-    else:
-        for k, v in r.items():
-            print(f"{k:16} {v}")
+    return run_solver(solver, (xs, J), x0, (nlp, d, sr),
+                      (scenario, criterion, model.intervals, build_seconds), checks)
 
 
 if __name__ == "__main__":
-    main()
+    peer_main(solve, __doc__)
