@@ -147,7 +147,7 @@ impl Deferred {
     fn tiles(&self, f: &mut [f64], m: usize, cols: Range<usize>) {
         debug_assert!(cols.start >= self.first + self.count && cols.end <= m);
         let (head, tail) = f.split_at_mut(cols.start * m);
-        // f_jk of the first pivot for j = 0, then the next pivot's m on.
+        // fk[q m + j] is f_jk of the pivot in front column first + q.
         let fk = &head[self.first * m..];
         let mut j = cols.start;
         for pair in tail[..cols.len() * m].chunks_mut(2 * m) {
