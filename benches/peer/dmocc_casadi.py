@@ -311,15 +311,21 @@ def solve(scenario, criterion, folder):
     J, g, report = x_of(xs / ca.DM(d))
     f = sf * J
     gs = ca.DM(sr) * g
-    opts = {f"ipopt.{k}": v for k, v in dump["ipopt_options"]}
-    opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
-    solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
+    solver = ipopt_solver(xs, f, gs, dump)
     build_seconds = time.perf_counter() - t0
     x0 = d * x_start
     checks = start_checks(nlp, dump, ca.Function("fg", [xs], [f, gs]), x0)
     checks["scaling_gap"] = scaling_gap(dump, x0, sf, sr, d, tau_ref)
     return run_solver(solver, (xs, report), x0, (nlp, d, sr),
                       (scenario, criterion, model.intervals, build_seconds), checks)
+
+
+def ipopt_solver(xs, f, gs, dump):
+    """CasADi's Ipopt for min f(xs) s.t. the rows gs, with the Ipopt options dmocc wrote in
+    nlp_start.json (`dump`), quiet."""
+    opts = {f"ipopt.{k}": v for k, v in dump["ipopt_options"]}
+    opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
+    return ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
 
 
 def run_solver(solver, objective, x0, scaled, case, checks):

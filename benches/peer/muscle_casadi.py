@@ -68,7 +68,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from dmocc_casadi import (  # noqa: E402
-    Nlp, main as peer_main, run_solver, scaling as skeleton_scaling, scaling_gap, start_checks)
+    Nlp, ipopt_solver, main as peer_main, run_solver, scaling as skeleton_scaling, scaling_gap,
+    start_checks)
 from peer_model import Model  # noqa: E402
 
 CRITERIA = ["min_excitation", "min_activation"]
@@ -331,9 +332,7 @@ def solve(scenario, criterion, folder):
     J, g = x_of(xs)
     f = sf * J
     gs = ca.DM(sr) * g
-    opts = {f"ipopt.{k}": v for k, v in dump["ipopt_options"]}
-    opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False})
-    solver = ca.nlpsol("solver", "ipopt", {"x": xs, "f": f, "g": gs}, opts)
+    solver = ipopt_solver(xs, f, gs, dump)
     build_seconds = time.perf_counter() - t0
     x0 = d * x_start
     fg = ca.Function("fg", [xs], [f, gs])
