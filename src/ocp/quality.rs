@@ -114,7 +114,9 @@ pub struct Quality {
     pub step_bound_active: usize,
     /// No threshold exceeded.
     pub resolved: bool,
-    /// What is under-resolved, in words with figures.
+    /// What is under-resolved, in words with figures; for a muscle-driven solution also
+    /// every muscle whose fibre leaves the model's valid ranges
+    /// ([`crate::ocp::muscle_driven::validity`]).
     pub warnings: Vec<String>,
 }
 

@@ -17,6 +17,7 @@ pub mod problem;
 pub mod skeleton;
 pub mod solve;
 pub mod state;
+pub mod validity;
 
 pub use layout::MuscleLayout;
 pub use nlp::MuscleDrivenNlp;

@@ -172,7 +172,16 @@ pub fn solve_muscle_driven_with(
     let residuals = residual_summary(&nlp, &x);
     let midpoints = midpoint_states(problem, &trajectory, &state);
     let success = status.is_success();
-    let trajectory_for_quality = trajectory.clone();
+    let mut quality = crate::ocp::quality::assess(
+        &problem.base,
+        &trajectory,
+        kind.forcing(),
+        &Default::default(),
+    );
+    quality.warnings.extend(super::validity::fibre_warnings(
+        &problem.muscles.names(),
+        &midpoints,
+    ));
     Ok(MuscleSolution {
         solution: OcpSolution {
             criterion: problem.criterion_name(),
@@ -192,12 +201,7 @@ pub fn solve_muscle_driven_with(
                 interrupted: status == Status::UserRequestedStop,
             },
             error,
-            quality: crate::ocp::quality::assess(
-                &problem.base,
-                &trajectory_for_quality,
-                kind.forcing(),
-                &Default::default(),
-            ),
+            quality,
             scale_check: Default::default(),
             // The physical KKT check covers the torque-driven transcriptions only.
             kkt: Default::default(),
