@@ -153,7 +153,7 @@ impl Deferred {
         for pair in tail[..cols.len() * m].chunks_mut(2 * m) {
             let (c0, c1) = pair.split_at_mut(m);
             let tiles = (m - j).div_ceil(R);
-            let mut t = (m - R * tiles) as isize;
+            let mut t = m as isize - (R * tiles) as isize;
             if t < 0 {
                 // Fewer rows above the last whole tile than a tile: one by one.
                 let rows = j..(t + R as isize) as usize;
