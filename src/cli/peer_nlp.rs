@@ -94,13 +94,7 @@ pub fn write_nlp(
     let settings = dmocc::ocp::solve::prescaled_settings(&s.options.settings);
     value["lifted_jerk"] = json!(lifted);
     value["row_groups"] = json!(groups);
-    value["scaling"] = json!({
-        "objective": scales.objective,
-        "dynamics": scales.dynamics,
-        "target": scales.target,
-        "reference_torque": scales.reference_torque,
-        "reference_length": scales.reference_length,
-    });
+    value["scaling"] = scaling(&scales, json!(scales.objective));
     value["ipopt_options"] = options(&settings);
     write_json(dir, "nlp_start.json", &value)
 }
@@ -138,14 +132,8 @@ pub fn write_muscle_nlp(
     let mut value = dump(&mut ipopt::Scaled::new(nlp));
     value["lifted_jerk"] = json!(false);
     value["row_groups"] = json!(groups);
-    value["scaling"] = json!({
-        "objective": value["objective_factor"],
-        "skeleton_objective": scales.objective,
-        "dynamics": scales.dynamics,
-        "target": scales.target,
-        "reference_torque": scales.reference_torque,
-        "reference_length": scales.reference_length,
-    });
+    value["scaling"] = scaling(&scales, value["objective_factor"].clone());
+    value["scaling"]["skeleton_objective"] = json!(scales.objective);
     value["muscles"] = json!({
         "names": p.muscles.names(),
         "count": l.muscles,
@@ -161,7 +149,20 @@ pub fn write_muscle_nlp(
     write_json(dir, "nlp_start.json", &value)
 }
 
-/// Writes `value` as DIR/NAME (creating DIR).
+/// The transcription's scaling factors as the `scaling` block, with `objective` as given
+/// (the skeleton's own factor, or the muscle NLP's s_f).
+fn scaling(scales: &dmocc::ocp::ScalingFactors, objective: Value) -> Value {
+    json!({
+        "objective": objective,
+        "dynamics": scales.dynamics,
+        "target": scales.target,
+        "reference_torque": scales.reference_torque,
+        "reference_length": scales.reference_length,
+    })
+}
+
+/// Writes `value` as DIR/NAME (creating DIR), through a temporary file renamed into place
+/// as solution.json is, so that an interrupted write leaves no partial file.
 fn write_json(dir: &Path, name: &str, value: &Value) -> Result<(), (u8, String)> {
     let text = serde_json::to_string(value).map_err(|e| (exit::OTHER, e.to_string()))?;
     std::fs::create_dir_all(dir).map_err(|e| {
@@ -170,13 +171,8 @@ fn write_json(dir: &Path, name: &str, value: &Value) -> Result<(), (u8, String)>
             format!("{}: cannot create: {e}", dir.display()),
         )
     })?;
-    let path = dir.join(name);
-    std::fs::write(&path, text).map_err(|e| {
-        (
-            exit::OTHER,
-            format!("{}: cannot write: {e}", path.display()),
-        )
-    })
+    dmocc::report::solution_file::write_atomically(&dir.join(name), text.as_bytes())
+        .map_err(|e| (exit::OTHER, e.to_string()))
 }
 
 /// Writes DIR/timings.json: the solve's wall time (all starts and re-solves) and the count

@@ -223,13 +223,15 @@ impl ReducedDynamics {
         if y.len() != mass.len() {
             *y = DVector::zeros(mass.len());
         }
-        for (c, yc) in y.iter_mut().enumerate() {
-            *yc = grad_v[c] * term.gravity;
+        let y = y.as_mut_slice();
+        for (yc, g) in y.iter_mut().zip(grad_v) {
+            *yc = g * term.gravity;
         }
         for &(z, alpha) in &term.mass {
-            let q = &at.node(z).q;
-            for (c, yc) in y.iter_mut().enumerate() {
-                *yc += q[c] * mass[c] * alpha;
+            let q = at.node(z).q.as_slice();
+            debug_assert_eq!(q.len(), mass.len());
+            for ((yc, qc), mc) in y.iter_mut().zip(q).zip(mass) {
+                *yc += qc * mc * alpha;
             }
         }
     }

@@ -198,7 +198,7 @@ impl TreeAxes {
         jacobian: &mut DMatrix<f64>,
     ) {
         self.configuration_into(system, u, q);
-        jacobian.fill(0.0);
+        jacobian.as_mut_slice().fill(0.0);
         for k in 0..system.bodies().len() {
             for j in tree.path(tree.body_dof[k]) {
                 let w = self.omega[j];
@@ -719,7 +719,7 @@ pub(crate) fn zeroed(out: &mut DMatrix<f64>, d: usize) {
     if out.shape() != (d, d) {
         *out = DMatrix::zeros(d, d);
     }
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
 }
 
 /// The dense reference of [`TreeAxes::mass_product`]: (M P_a)^T P_b.
