@@ -6,8 +6,12 @@
 //! - d^2 f/dz_a dz_b = V_a^T Mr^{-1} V_b + d^2 (w . pi)/dz_a dz_b|_w - 1/2 w^T (d_a d_b Mr) w
 //!   with V_a = Pi_a - (d_a Mr) w and w^T (d_a d_b Mr) w = 2 D^3F\[w\]\[M s\]_ab + 2 Ds_a^T M Ds_b
 //!   (the last two only for a, b in u_n).
+//!
+//! The nodes' terms are computed once per iterate ([`Local`]) into storage of their own;
+//! the value, gradient and Hessian then reuse one set of d x d and n_local x n_local work
+//! matrices over all nodes.
 use super::{Context, CostTerm};
-use crate::mechanics::NodalKinematics;
+use crate::mechanics::{NodalKinematics, ReducedTerm};
 use crate::ocp::iterate::{momentum_term, Iterate};
 use crate::ocp::variables::{GradientSink, HessianSink, Var};
 use nalgebra::{DMatrix, DVector};
@@ -26,62 +30,95 @@ struct Local {
     mr_inv: DMatrix<f64>,
     /// (d_a Mr) w for the u_n variables (d x d), placed at `own` in vars.
     dmr_w: DMatrix<f64>,
+    /// M s, s = P w (n).
+    ms: DVector<f64>,
+    /// Ds = D(P w) (n x d) and M Ds.
+    ds: DMatrix<f64>,
+    mds: DMatrix<f64>,
     own: usize,
 }
 
-/// diag(m) x, as a row scaling (M is diagonal).
-fn scale_rows(m: &DVector<f64>, mut x: DMatrix<f64>) -> DMatrix<f64> {
-    for (mut row, &mi) in x.row_iter_mut().zip(m.iter()) {
-        row *= mi;
-    }
-    x
-}
-
-fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
-    let term = momentum_term(n, it.dt);
-    let at = it.around(n, &term);
-    let e = ctx.dynamics.evaluate(&term, &at);
-    let d = e.value.len();
-    let mut vars = Vec::new();
-    let mut cols: Vec<DMatrix<f64>> = Vec::new();
+/// The term's local variables u_{n+z} (its node offsets z, in order) and tau_{n+z} (its
+/// torque offsets), with the position of u_n among them.
+fn local_variables(term: &ReducedTerm, n: usize, d: usize) -> (Vec<Var>, usize) {
+    let at = |z: isize| (n as isize + z) as usize;
+    let mut vars = Vec::with_capacity((term.node_offsets().count() + term.torque.len()) * d);
     let mut own = 0;
-    for (z, block) in &e.du {
-        let m = (n as isize + z) as usize;
-        if *z == 0 {
+    for z in term.node_offsets() {
+        if z == 0 {
             own = vars.len();
         }
-        vars.extend((0..d).map(|i| Var::U(m, i)));
-        cols.push(block.clone());
+        vars.extend((0..d).map(|i| Var::U(at(z), i)));
     }
-    for &(z, b) in &e.dtau {
-        let m = (n as isize + z) as usize;
-        vars.extend((0..d).map(|i| Var::Tau(m, i)));
-        cols.push(DMatrix::identity(d, d) * b);
+    for &(z, _) in &term.torque {
+        vars.extend((0..d).map(|i| Var::Tau(at(z), i)));
     }
-    let mut dpi = DMatrix::zeros(d, vars.len());
-    for (k, c) in cols.iter().enumerate() {
-        dpi.columns_mut(k * d, d).copy_from(c);
+    (vars, own)
+}
+
+/// diag(m) x written into `out` (resized to x's shape).
+fn scale_rows_into(m: &DVector<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    out.clone_from(x);
+    for (mut row, &mi) in out.row_iter_mut().zip(m.iter()) {
+        row *= mi;
     }
+}
+
+/// Storage of [`local`] reused over the nodes: de/du_{n+z} and M P.
+struct LocalScratch {
+    blocks: [DMatrix<f64>; 3],
+    mp: DMatrix<f64>,
+}
+
+/// Node n's [`Local`].
+fn local(ctx: &Context, it: &Iterate, n: usize, scratch: &mut LocalScratch) -> Local {
+    let term = momentum_term(n, it.dt);
+    let at = it.around(n, &term);
     let node: &NodalKinematics = &it.nodes[n];
+    let d = node.dofs();
     let m = &ctx.dynamics.mass;
-    let mr = node.jacobian.tr_mul(&scale_rows(m, node.jacobian.clone()));
-    let mr_inv = mr
-        .clone()
+    let mut pi = DVector::zeros(d);
+    ctx.dynamics.value_into(&term, &at, pi.as_mut_slice());
+    ctx.dynamics.du_blocks_into(&term, &at, &mut scratch.blocks);
+    let (vars, own) = local_variables(&term, n, d);
+    let mut dpi = DMatrix::zeros(d, vars.len());
+    for (k, z) in term.node_offsets().enumerate() {
+        dpi.columns_mut(k * d, d)
+            .copy_from(&scratch.blocks[(z + 1) as usize]);
+    }
+    let first_tau = term.node_offsets().count() * d;
+    for (k, &(_, b)) in term.torque.iter().enumerate() {
+        for i in 0..d {
+            dpi[(i, first_tau + k * d + i)] = b;
+        }
+    }
+    // Mr by the dense product: the tree's P_a^T M P_b (parallel-axis sums about each
+    // joint) cancels digits that Mr^{-1} then amplifies, and the objective's central
+    // differences show it (tests/ocp_derivatives.rs).
+    scale_rows_into(m, &node.jacobian, &mut scratch.mp);
+    let mr_inv = node
+        .jacobian
+        .tr_mul(&scratch.mp)
         .cholesky()
         .expect("P^T M P is positive definite")
         .inverse();
-    let w = &mr_inv * &e.value;
-    let s = &node.jacobian * &w;
+    let w = &mr_inv * &pi;
+    let ms = (&node.jacobian * &w).component_mul(m);
     let ds = node.hessian_times(&w);
-    let dmr_w =
-        node.hessian_contracted(&s.component_mul(m)) + node.jacobian.tr_mul(&scale_rows(m, ds));
+    let mut mds = DMatrix::zeros(0, 0);
+    scale_rows_into(m, &ds, &mut mds);
+    let mut dmr_w = node.hessian_contracted(&ms);
+    dmr_w.gemm_tr(1.0, &node.jacobian, &mds, 1.0);
     Local {
         vars,
-        pi: e.value,
+        pi,
         dpi,
         w,
         mr_inv,
         dmr_w,
+        ms,
+        ds,
+        mds,
         own,
     }
 }
@@ -92,9 +129,78 @@ fn local(ctx: &Context, it: &Iterate, n: usize) -> Local {
 struct Locals(Vec<Local>);
 
 fn locals(ctx: &Context, it: &Iterate) -> std::sync::Arc<Locals> {
-    let make = || Locals((0..=it.intervals()).map(|n| local(ctx, it, n)).collect());
+    let make = || {
+        let mut scratch = LocalScratch {
+            blocks: std::array::from_fn(|_| DMatrix::zeros(0, 0)),
+            mp: DMatrix::zeros(0, 0),
+        };
+        Locals(
+            (0..=it.intervals())
+                .map(|n| local(ctx, it, n, &mut scratch))
+                .collect(),
+        )
+    };
     it.criterion_cache(make)
         .unwrap_or_else(|| std::sync::Arc::new(make()))
+}
+
+/// The work matrices of [`MinKineticEnergy::hessian`], reused over the nodes.
+#[derive(Default)]
+struct HessianWork {
+    /// V = Pi - (d Mr) w on u_n's columns (d x n_local), Mr^{-1} V, and h (n_local^2).
+    v: DMatrix<f64>,
+    mr_inv_v: DMatrix<f64>,
+    h: DMatrix<f64>,
+    /// The blocks of d^2 (w . pi) (see `ReducedDynamics::hessian_into`).
+    momentum: Vec<((isize, isize), DMatrix<f64>)>,
+    /// w^T (d_a d_b Mr) w / 2 on (u_n, u_n).
+    curvature: DMatrix<f64>,
+}
+
+impl HessianWork {
+    /// Node n's local Hessian d^2 f / dz dz (n_local x n_local) into `self.h`.
+    fn node(&mut self, ctx: &Context, it: &Iterate, n: usize, l: &Local) {
+        let d = l.w.len();
+        let nv = l.vars.len();
+        self.v.clone_from(&l.dpi);
+        for a in 0..d {
+            for i in 0..d {
+                self.v[(i, l.own + a)] -= l.dmr_w[(i, a)];
+            }
+        }
+        if self.mr_inv_v.shape() != (d, nv) {
+            self.mr_inv_v = DMatrix::zeros(d, nv);
+            self.h = DMatrix::zeros(nv, nv);
+        }
+        self.mr_inv_v.gemm(1.0, &l.mr_inv, &self.v, 0.0);
+        self.h.gemm_tr(1.0, &self.v, &self.mr_inv_v, 0.0);
+        // Hessian of w . pi with w held fixed (the momentum term's own curvature).
+        let term = momentum_term(n, it.dt);
+        let at = it.around(n, &term);
+        let slot = |z: isize| {
+            term.node_offsets()
+                .position(|o| o == z)
+                .expect("a block of the term's own offsets")
+                * d
+        };
+        let k = ctx
+            .dynamics
+            .hessian_into(ctx.system, &term, &at, &l.w, &mut self.momentum);
+        for ((z1, z2), block) in &self.momentum[..k] {
+            let (r, c) = (slot(*z1), slot(*z2));
+            let mut sub = self.h.view_mut((r, c), (d, d));
+            sub += block;
+            if z1 != z2 {
+                let mut sub = self.h.view_mut((c, r), (d, d));
+                sub += block.transpose();
+            }
+        }
+        // - 1/2 w^T (d_a d_b Mr) w on (u_n, u_n).
+        it.nodes[n].third_contracted_into(ctx.system, &it.u[n], &l.w, &l.ms, &mut self.curvature);
+        self.curvature.gemm_tr(1.0, &l.ds, &l.mds, 1.0);
+        let mut sub = self.h.view_mut((l.own, l.own), (d, d));
+        sub -= &self.curvature;
+    }
 }
 
 impl CostTerm for MinKineticEnergy {
@@ -116,53 +222,24 @@ impl CostTerm for MinKineticEnergy {
 
     fn gradient(&self, ctx: &Context, it: &Iterate, sink: &mut dyn GradientSink) {
         for l in &locals(ctx, it).0 {
-            let mut g = l.dpi.tr_mul(&l.w);
             let d = l.w.len();
-            let corr = l.dmr_w.tr_mul(&l.w);
-            for a in 0..d {
-                g[l.own + a] -= 0.5 * corr[a];
-            }
-            for (var, v) in l.vars.iter().zip(g.iter()) {
-                sink.add(*var, it.dt * v);
+            for (k, var) in l.vars.iter().enumerate() {
+                let mut g = l.dpi.column(k).dot(&l.w);
+                if (l.own..l.own + d).contains(&k) {
+                    g -= 0.5 * l.dmr_w.column(k - l.own).dot(&l.w);
+                }
+                sink.add(*var, it.dt * g);
             }
         }
     }
 
     fn hessian(&self, ctx: &Context, it: &Iterate, sink: &mut dyn HessianSink) {
+        let mut work = HessianWork::default();
         for (n, l) in locals(ctx, it).0.iter().enumerate() {
-            let d = l.w.len();
-            let mut v = l.dpi.clone();
-            for a in 0..d {
-                let col = v.column(l.own + a) - l.dmr_w.column(a);
-                v.set_column(l.own + a, &col);
-            }
-            let mut h = v.tr_mul(&(&l.mr_inv * &v));
-            // Hessian of w . pi with w held fixed (the momentum term's own curvature).
-            let term = momentum_term(n, it.dt);
-            let at = it.around(n, &term);
-            let offsets: Vec<isize> = term.node_offsets().collect();
-            let slot = |z: isize| offsets.iter().position(|&o| o == z).expect("offset") * d;
-            for ((z1, z2), block) in ctx.dynamics.hessian(ctx.system, &term, &at, &l.w) {
-                let (r, c) = (slot(z1), slot(z2));
-                let mut sub = h.view_mut((r, c), (d, d));
-                sub += &block;
-                if z1 != z2 {
-                    let mut sub = h.view_mut((c, r), (d, d));
-                    sub += block.transpose();
-                }
-            }
-            // - 1/2 w^T (d_a d_b Mr) w on (u_n, u_n).
-            let node = &it.nodes[n];
-            let m = &ctx.dynamics.mass;
-            let s = &node.jacobian * &l.w;
-            let ds = node.hessian_times(&l.w);
-            let third = node.third_contracted(ctx.system, &it.u[n], &l.w, &s.component_mul(m));
-            let curv = third + ds.tr_mul(&scale_rows(m, ds.clone()));
-            let mut sub = h.view_mut((l.own, l.own), (d, d));
-            sub -= &curv;
+            work.node(ctx, it, n, l);
             for a in 0..l.vars.len() {
                 for b in 0..=a {
-                    sink.add(l.vars[a], l.vars[b], it.dt * h[(a, b)]);
+                    sink.add(l.vars[a], l.vars[b], it.dt * work.h[(a, b)]);
                 }
             }
         }
