@@ -230,6 +230,38 @@ fn interval_derivatives_against_central_differences() {
     eprintln!("worst relative derivative error {worst:.1e}");
 }
 
+/// The chain rule through Q = r(u) F(l(u), -r . du, a) against one hyper-dual evaluation
+/// of the whole force per pair of variables, on every muscle of the set (constant and
+/// polynomial paths) at states from slow to fast shortening and lengthening, and with
+/// multipliers on coordinates a muscle does not cross.
+#[test]
+fn interval_hessian_by_the_chain_rule_equals_the_hyper_dual_one() {
+    let set = mixed_set();
+    let mut worst: f64 = 0.0;
+    let states = [
+        ([0.2, 0.5, 0.3], [0.23, 0.56, 0.35], 0.3, 0.45, 0.02),
+        ([1.1, -0.4, 0.9], [0.6, 0.2, 1.5], 0.9, 0.05, 0.01),
+        ([-0.3, 1.4, 0.0], [-0.2, 1.1, 0.4], 0.0, 1.0, 0.1),
+    ];
+    for (u0, u1, a0, a1, dt) in states {
+        for lambda in [[0.7, -1.3, 2.1], [0.0, 0.0, 1.0], [-5.0, 3.0, 0.5]] {
+            for m in 0..set.len() {
+                let chain = set.interval_hessian(m, &u0, &u1, a0, a1, dt, &lambda);
+                let dual = set.interval_hessian_by_hyper_duals(m, &u0, &u1, a0, a1, dt, &lambda);
+                let scale = dual.amax().max(1e-300);
+                let err = (&chain - &dual).amax() / scale;
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-12,
+                    "muscle {m} at u0 {u0:?}: relative difference {err:e}\n{chain}\n{dual}"
+                );
+                assert!((&chain - chain.transpose()).amax() <= 1e-14 * scale);
+            }
+        }
+    }
+    eprintln!("chain rule against hyper-duals: worst relative difference {worst:.1e}");
+}
+
 #[test]
 fn activation_midpoint_derivatives_against_central_differences() {
     let act = ActivationDynamics::default();

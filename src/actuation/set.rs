@@ -180,11 +180,42 @@ impl MuscleSet {
         (value, jac)
     }
 
-    /// The Hessian of lambda . Q_m in z ((2k + 2) x (2k + 2), symmetric).
+    /// The Hessian of lambda . Q_m in z ((2k + 2) x (2k + 2), symmetric), by the chain
+    /// rule through Q = r(u) F(l(u), -r(u) . du, a) at the midpoint
+    /// ([`super::interval_hessian`]): k(k + 1)/2 hyper-dual evaluations of the path and
+    /// six of the force curves.
     // The interval's state (u_n, u_{n+1}, a_n, a_{n+1}, dt) is passed as it is everywhere
     // in this file, plus the multipliers.
     #[allow(clippy::too_many_arguments)]
     pub fn interval_hessian(
+        &self,
+        m: usize,
+        u0: &[f64],
+        u1: &[f64],
+        a0: f64,
+        a1: f64,
+        dt: f64,
+        lambda: &[f64],
+    ) -> DMatrix<f64> {
+        let v = self.variables(m);
+        let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
+        let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+        let h = super::interval_hessian::hessian_at_midpoint(
+            &self.muscles[m],
+            &v.crossed,
+            &mid,
+            &du,
+            0.5 * (a0 + a1),
+            lambda,
+        );
+        super::interval_hessian::to_interval_variables(&h, v.crossed.len(), dt)
+    }
+
+    /// [`MuscleSet::interval_hessian`] by one hyper-dual evaluation of the whole force per
+    /// pair of variables ((2k + 2)(2k + 3)/2 of them): the reference the chain rule is
+    /// tested against.
+    #[allow(clippy::too_many_arguments)]
+    pub fn interval_hessian_by_hyper_duals(
         &self,
         m: usize,
         u0: &[f64],

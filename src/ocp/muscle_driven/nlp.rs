@@ -36,6 +36,9 @@ pub struct MuscleDrivenNlp {
     inner_hessian: usize,
     hessian_structure: Vec<(usize, usize)>,
     hessian_index: HashMap<(usize, usize), usize>,
+    /// The (key, entry) of every emission of [`MuscleDrivenNlp::emit_hessian`], in its
+    /// order: an emission in that order costs one comparison instead of a hash lookup.
+    hessian_sequence: Vec<((usize, usize), usize)>,
     start: Vec<f64>,
     objective_scale: f64,
     reference_torque: f64,
@@ -96,6 +99,7 @@ impl MuscleDrivenNlp {
             inner_hessian: 0,
             hessian_structure: Vec::new(),
             hessian_index: HashMap::new(),
+            hessian_sequence: Vec::new(),
             start: Vec::new(),
             objective_scale: 1.0,
             reference_torque,
@@ -115,15 +119,19 @@ impl MuscleDrivenNlp {
             hess.iter().enumerate().map(|(k, &e)| (e, k)).collect();
         let mut entries = hess;
         let lambda = vec![1.0; t.layout.rows()];
+        let mut sequence = Vec::new();
         t.emit_hessian(&x0, 1.0, &lambda, &mut |i, j, _| {
             let key = (i.max(j), i.min(j));
-            if let std::collections::hash_map::Entry::Vacant(v) = index.entry(key) {
-                v.insert(entries.len());
+            let next = entries.len();
+            let k = *index.entry(key).or_insert(next);
+            if k == next {
                 entries.push(key);
             }
+            sequence.push((key, k));
         });
         t.hessian_structure = entries;
         t.hessian_index = index;
+        t.hessian_sequence = sequence;
         t.objective_scale = t.automatic_objective_scale(&x0);
         Ok(t)
     }
@@ -680,9 +688,16 @@ impl Problem for MuscleDrivenNlp {
             return false;
         }
         values[h..].fill(0.0);
-        let index = &self.hessian_index;
+        let (index, sequence) = (&self.hessian_index, &self.hessian_sequence);
+        let mut next = 0;
         let mut add = |i: usize, j: usize, v: f64| {
-            values[index[&(i.max(j), i.min(j))]] += v;
+            let key = (i.max(j), i.min(j));
+            let k = match sequence.get(next) {
+                Some(&(expected, k)) if expected == key => k,
+                _ => index[&key],
+            };
+            next += 1;
+            values[k] += v;
         };
         self.emit_hessian(x, obj_factor, lambda, &mut add);
         true
