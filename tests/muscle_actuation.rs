@@ -230,12 +230,13 @@ fn interval_derivatives_against_central_differences() {
     eprintln!("worst relative derivative error {worst:.1e}");
 }
 
-/// The chain rule through Q = r(u) F(l(u), -r . du, a) against one hyper-dual evaluation
-/// of the whole force per pair of variables, on every muscle of the set (constant and
+/// The chain rule through Q = r(u) F(l(u), -r . du, a) against one dual (hyper-dual)
+/// evaluation of the whole force per variable (pair of variables), Q, dQ/dz and
+/// d^2 (lambda . Q)/dz^2, on every muscle of the set (constant and
 /// polynomial paths) at states from slow to fast shortening and lengthening, and with
 /// multipliers on coordinates a muscle does not cross.
 #[test]
-fn interval_hessian_by_the_chain_rule_equals_the_hyper_dual_one() {
+fn interval_derivatives_by_the_chain_rule_equal_the_dual_ones() {
     let set = mixed_set();
     let mut worst: f64 = 0.0;
     let states = [
@@ -258,8 +259,19 @@ fn interval_hessian_by_the_chain_rule_equals_the_hyper_dual_one() {
                 assert!((&chain - chain.transpose()).amax() <= 1e-14 * scale);
             }
         }
+        for m in 0..set.len() {
+            let (q, chain) = set.interval_jacobian(m, &u0, &u1, a0, a1, dt);
+            let (q_dual, dual) = set.interval_jacobian_by_duals(m, &u0, &u1, a0, a1, dt);
+            let scale = dual.amax().max(1e-300);
+            let err = (&chain - &dual).amax() / scale;
+            worst = worst.max(err);
+            assert!(err < 1e-12, "muscle {m} dQ/dz: relative difference {err:e}");
+            for (a, b) in q.iter().zip(&q_dual) {
+                assert!((a - b).abs() <= 1e-14 * b.abs().max(1e-300), "Q {a} vs {b}");
+            }
+        }
     }
-    eprintln!("chain rule against hyper-duals: worst relative difference {worst:.1e}");
+    eprintln!("chain rule against (hyper-)duals: worst relative difference {worst:.1e}");
 }
 
 #[test]

@@ -54,7 +54,7 @@
 pub mod activation;
 pub mod curves;
 pub mod finger;
-pub mod interval_hessian;
+pub mod interval_derivatives;
 pub mod muscle;
 pub mod path;
 pub mod set;

@@ -154,8 +154,39 @@ impl MuscleSet {
         self.interval_generic(m, &v.crossed, &z, u0, u1, dt)
     }
 
-    /// Q_m and its Jacobian dQ_m/dz (d x (2k + 2), columns in [`IntervalVariables`] order).
+    /// Q_m and its Jacobian dQ_m/dz (d x (2k + 2), columns in [`IntervalVariables`] order),
+    /// by the chain rule through Q = r(u) F(l(u), -r . du, a) at the midpoint
+    /// ([`super::interval_derivatives`]): k dual evaluations of the path and three of the
+    /// force curves.
     pub fn interval_jacobian(
+        &self,
+        m: usize,
+        u0: &[f64],
+        u1: &[f64],
+        a0: f64,
+        a1: f64,
+        dt: f64,
+    ) -> (Vec<f64>, DMatrix<f64>) {
+        let v = self.variables(m);
+        let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
+        let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+        let (q, jac) = super::interval_derivatives::jacobian_at_midpoint(
+            &self.muscles[m],
+            &v.crossed,
+            &mid,
+            &du,
+            0.5 * (a0 + a1),
+        );
+        let k = v.crossed.len();
+        (
+            q,
+            super::interval_derivatives::to_interval_columns(&jac, k, dt),
+        )
+    }
+
+    /// [`MuscleSet::interval_jacobian`] by one dual evaluation of the whole force per
+    /// variable (2k + 2 of them): the reference the chain rule is tested against.
+    pub fn interval_jacobian_by_duals(
         &self,
         m: usize,
         u0: &[f64],
@@ -182,7 +213,7 @@ impl MuscleSet {
 
     /// The Hessian of lambda . Q_m in z ((2k + 2) x (2k + 2), symmetric), by the chain
     /// rule through Q = r(u) F(l(u), -r(u) . du, a) at the midpoint
-    /// ([`super::interval_hessian`]): k(k + 1)/2 hyper-dual evaluations of the path and
+    /// ([`super::interval_derivatives`]): k(k + 1)/2 hyper-dual evaluations of the path and
     /// six of the force curves.
     // The interval's state (u_n, u_{n+1}, a_n, a_{n+1}, dt) is passed as it is everywhere
     // in this file, plus the multipliers.
@@ -200,7 +231,7 @@ impl MuscleSet {
         let v = self.variables(m);
         let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
         let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
-        let h = super::interval_hessian::hessian_at_midpoint(
+        let h = super::interval_derivatives::hessian_at_midpoint(
             &self.muscles[m],
             &v.crossed,
             &mid,
@@ -208,7 +239,7 @@ impl MuscleSet {
             0.5 * (a0 + a1),
             lambda,
         );
-        super::interval_hessian::to_interval_variables(&h, v.crossed.len(), dt)
+        super::interval_derivatives::to_interval_variables(&h, v.crossed.len(), dt)
     }
 
     /// [`MuscleSet::interval_hessian`] by one hyper-dual evaluation of the whole force per

@@ -1,29 +1,35 @@
-//! The Hessian of lambda . Q_m, one muscle's generalised force on one interval, by the
-//! chain rule through the force's structure instead of one hyper-dual evaluation of the
-//! whole force per pair of variables.
+//! One muscle's generalised force Q_m on one interval and its first and second
+//! derivatives, by the chain rule through the force's structure instead of one dual
+//! (hyper-dual) evaluation of the whole force per variable (pair of variables).
 //!
 //! At the midpoint, with y = (u_c, du_c, a) over the k crossed coordinates c (2k + 1
 //! variables; the other coordinates are constants),
 //!
-//! phi(y) = lambda . Q = rho(u) G(s(y)), rho = sum_j lambda_j r_j(u),
-//! s = (x, xdot, a), x = l(u) (the path length less the slack), xdot = -sum_j r_j(u) du_j,
+//! Q_j = r_j(u) G(s(y)), s = (x, xdot, a), x = l(u) (the path length less the slack),
+//! xdot = -sum_j r_j(u) du_j,
 //!
-//! and G(x, xdot, a) = F the tendon force ([`MuscleTendonUnit::force`]). So
+//! and G(x, xdot, a) = F the tendon force ([`MuscleTendonUnit::force`]). So, with
+//! Js = ds/dy,
+//!
+//! dQ_j/dy = G dr_j/dy + r_j Js^T G_s,
+//!
+//! and for phi = lambda . Q = rho G, rho = sum_j lambda_j r_j(u),
 //!
 //! d^2 phi = G d^2 rho + d rho g^T + g d rho^T + rho (Js^T G_ss Js + sum_i G_{s_i} d^2 s_i),
-//! g = Js^T G_s, Js = ds/dy,
+//! g = Js^T G_s,
 //!
 //! where d x = (dl/du, 0, 0), d xdot = (-sum_j du_j dr_j/du, -r_c, 0), d^2 x = d^2 l/du^2 on
 //! the u block, d^2 xdot = -sum_j du_j d^2 r_j/du^2 on the u block and -dr_c/du on the
-//! (u, du_c) blocks. The path's r, dr, d^2 r, l, dl, d^2 l come from k (k + 1)/2
-//! hyper-dual evaluations of the path in u alone, and G's first and second derivatives
-//! from six of G in s, where the whole force over (u_n, u_{n+1}, a_n, a_{n+1}) took
-//! (2k + 2)(2k + 3)/2. Finally z = (u_n,c, u_{n+1},c, a_n, a_{n+1}) enters through the
-//! linear map y = L z (u = (u_n + u_{n+1})/2, du = (u_{n+1} - u_n)/dt, a = (a_n + a_{n+1})/2):
-//! d^2 phi/dz^2 = L^T (d^2 phi/dy^2) L.
+//! (u, du_c) blocks. The path's r, dr, d^2 r, l, dl, d^2 l come from k dual (k (k + 1)/2
+//! hyper-dual) evaluations of the path in u alone, and G's derivatives from three dual
+//! (six hyper-dual) evaluations of G in s, where the whole force over
+//! (u_n, u_{n+1}, a_n, a_{n+1}) took 2k + 2 ((2k + 2)(2k + 3)/2). Finally
+//! z = (u_n,c, u_{n+1},c, a_n, a_{n+1}) enters through the linear map y = L z
+//! (u = (u_n + u_{n+1})/2, du = (u_{n+1} - u_n)/dt, a = (a_n + a_{n+1})/2):
+//! dQ/dz = (dQ/dy) L and d^2 phi/dz^2 = L^T (d^2 phi/dy^2) L.
 use super::muscle::MuscleTendonUnit;
 use nalgebra::DMatrix;
-use num_dual::HyperDual64;
+use num_dual::{Dual64, HyperDual64};
 
 /// The path at u with its derivatives in the crossed coordinates (indices a, b < k).
 struct PathJet {
@@ -72,6 +78,71 @@ fn path_jet(muscle: &MuscleTendonUnit, u: &[f64], crossed: &[usize]) -> PathJet 
         }
     }
     jet
+}
+
+/// r_j, dr_j/du_a (d x k), l and dl/du_a of `muscle`'s path at `u`, by k dual evaluations.
+fn path_gradient(
+    muscle: &MuscleTendonUnit,
+    u: &[f64],
+    crossed: &[usize],
+) -> (Vec<f64>, DMatrix<f64>, f64, Vec<f64>) {
+    let (d, k) = (u.len(), crossed.len());
+    let (r, l) = (muscle.path.moment_arms(u), muscle.path.length(u));
+    let mut dr = DMatrix::zeros(d, k);
+    let mut dl = vec![0.0; k];
+    let mut ud: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
+    for (a, &c) in crossed.iter().enumerate() {
+        ud[c].eps = 1.0;
+        for (j, rj) in muscle.path.moment_arms(&ud).iter().enumerate() {
+            dr[(j, a)] = rj.eps;
+        }
+        dl[a] = muscle.path.length(&ud).eps;
+        ud[c].eps = 0.0;
+    }
+    (r, dr, l, dl)
+}
+
+/// Q (d) and dQ/dy (d x (2k + 1)) at the midpoint u, rate du and activation a.
+pub(crate) fn jacobian_at_midpoint(
+    muscle: &MuscleTendonUnit,
+    crossed: &[usize],
+    u: &[f64],
+    du: &[f64],
+    a: f64,
+) -> (Vec<f64>, DMatrix<f64>) {
+    let k = crossed.len();
+    let (r, dr, l, dl) = path_gradient(muscle, u, crossed);
+    let rate = -r.iter().zip(du).map(|(r, v)| r * v).sum::<f64>();
+    let s = [l, rate, a];
+    let g = muscle.force(s[0], s[1], s[2]);
+    let g_s: [f64; 3] = std::array::from_fn(|p| {
+        let mut sd = s.map(Dual64::from);
+        sd[p].eps = 1.0;
+        muscle.force(sd[0], sd[1], sd[2]).eps
+    });
+    // Js^T G_s: dG/dy.
+    let mut dg = vec![0.0; 2 * k + 1];
+    for b in 0..k {
+        let drate = -(0..du.len()).map(|j| du[j] * dr[(j, b)]).sum::<f64>();
+        dg[b] = g_s[0] * dl[b] + g_s[1] * drate;
+        dg[k + b] = -g_s[1] * r[crossed[b]];
+    }
+    dg[2 * k] = g_s[2];
+    let jac = DMatrix::from_fn(r.len(), 2 * k + 1, |j, b| {
+        let own = if b < k { g * dr[(j, b)] } else { 0.0 };
+        own + r[j] * dg[b]
+    });
+    (r.iter().map(|rj| rj * g).collect(), jac)
+}
+
+/// dQ/dy (d x (2k + 1)) as dQ/dz (d x (2k + 2)), z = (u_n, u_{n+1}, a_n, a_{n+1}).
+pub(crate) fn to_interval_columns(jac: &DMatrix<f64>, k: usize, dt: f64) -> DMatrix<f64> {
+    DMatrix::from_fn(jac.nrows(), 2 * k + 2, |j, alpha| {
+        y_of_z(alpha, k, dt)
+            .iter()
+            .map(|&(p, c)| c * jac[(j, p)])
+            .sum()
+    })
 }
 
 /// G = F(s), dG/ds and d^2 G/ds^2 at s = (x, xdot, a), by six hyper-dual evaluations.
