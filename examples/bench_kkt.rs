@@ -1,25 +1,38 @@
 //! Solve time with dmocc's own KKT solver (`linear_solver = "dmocc"`)
 //! against MUMPS: the index finger under the paper's four criteria, the
-//! five-finger hand and the muscle-driven finger (their scenarios' criteria
-//! and settings), one start from the default guess, for each N. Prints
+//! five-finger hand (its scenario's criterion and settings) and the muscle-driven
+//! finger under min_excitation and min_activation (its canonical problem,
+//! `index_finger_muscle_problem`), one start from the default guess, for each N. Prints
 //! status, iterations, objective and Ipopt's wall time of both and the time
 //! ratio (a failed solve prints its error).
 //!
 //! Run: `cargo run --release --example bench_kkt -- [--n 50 100 ...] [--repeat R]
-//! [--hand-max N]` (default N = 50 100 200 400 800, best of R = 1 runs each, the two
-//! solvers alternating run by run, the hand
-//! at every N up to `--hand-max`, default 800).
+//! [--hand-max N] [--muscle-max N]` (default N = 50 100 200 400 800, best of R = 1 runs
+//! each, the two solvers alternating run by run, the hand and the muscle-driven finger
+//! at every N up to `--hand-max` and `--muscle-max`, default 800).
 use dmocc::ipopt::Settings;
 use dmocc::ocp::index_finger::index_finger_problem;
 use dmocc::ocp::initial_guess::default_guess;
+use dmocc::ocp::muscle_driven::finger::index_finger_muscle_problem;
+use dmocc::ocp::muscle_driven::{solve_muscle_driven, MuscleDrivenProblem, MuscleQuantity};
 use dmocc::ocp::solve::{solve_from, OcpSolution, SolveOptions};
 use dmocc::ocp::{OptimalControlProblem, PAPER_CRITERIA};
 use std::path::Path;
 
-fn args() -> (Vec<usize>, usize, usize) {
+/// The benchmark's command line: N values, repeats, and the largest N of the hand and of
+/// the muscle-driven finger.
+struct Args {
+    ns: Vec<usize>,
+    repeat: usize,
+    hand_max: usize,
+    muscle_max: usize,
+}
+
+fn args() -> Args {
     let mut ns = Vec::new();
     let mut repeat = 1;
     let mut hand_max = 800;
+    let mut muscle_max = 800;
     let mut it = std::env::args().skip(1);
     let mut in_n = false;
     while let Some(a) = it.next() {
@@ -33,6 +46,10 @@ fn args() -> (Vec<usize>, usize, usize) {
                 in_n = false;
                 hand_max = it.next().and_then(|r| r.parse().ok()).unwrap_or(800);
             }
+            "--muscle-max" => {
+                in_n = false;
+                muscle_max = it.next().and_then(|r| r.parse().ok()).unwrap_or(800);
+            }
             s if in_n => ns.extend(s.parse::<usize>().ok()),
             _ => {}
         }
@@ -40,22 +57,26 @@ fn args() -> (Vec<usize>, usize, usize) {
     if ns.is_empty() {
         ns = vec![50, 100, 200, 400, 800];
     }
-    (ns, repeat.max(1), hand_max)
+    Args {
+        ns,
+        repeat: repeat.max(1),
+        hand_max,
+        muscle_max,
+    }
 }
 
 /// The fastest of `repeat` solves with each of `settings` (MUMPS, then dmocc's solver),
 /// the solvers alternating (a, b, a, b, ...) so that a slow spell of the machine falls on
 /// both.
 fn best_of(
-    problem: &OptimalControlProblem,
+    solve: &dyn Fn(&Settings) -> Result<OcpSolution, String>,
     settings: [&Settings; 2],
     repeat: usize,
 ) -> [Result<OcpSolution, String>; 2] {
-    let guess = default_guess(problem);
     let mut best: [Result<OcpSolution, String>; 2] = [Err("no run".into()), Err("no run".into())];
     for _ in 0..repeat {
         for (s, b) in settings.iter().zip(best.iter_mut()) {
-            match solve_from(problem, &guess, s, &mut |_| true) {
+            match solve(s) {
                 Ok(sol) => {
                     if b.as_ref()
                         .map_or(true, |b| sol.solve_seconds < b.solve_seconds)
@@ -63,20 +84,26 @@ fn best_of(
                         *b = Ok(sol);
                     }
                 }
-                Err(e) => *b = Err(e.to_string()),
+                Err(e) => *b = Err(e),
             }
         }
     }
     best
 }
 
-/// One row of the table: both solves, or the error of the one that failed.
-fn row(name: &str, n: usize, problem: &OptimalControlProblem, mumps: &Settings, repeat: usize) {
+/// One row of the table: both solves of `solve`, or the error of the one that failed.
+fn row(
+    name: &str,
+    n: usize,
+    solve: &dyn Fn(&Settings) -> Result<OcpSolution, String>,
+    mumps: &Settings,
+    repeat: usize,
+) {
     let ours = Settings {
         linear_solver: Some("dmocc".into()),
         ..mumps.clone()
     };
-    let [a, b] = best_of(problem, [mumps, &ours], repeat);
+    let [a, b] = best_of(solve, [mumps, &ours], repeat);
     let (a, b) = match (a, b) {
         (Ok(a), Ok(b)) => (a, b),
         (a, b) => {
@@ -104,16 +131,34 @@ fn row(name: &str, n: usize, problem: &OptimalControlProblem, mumps: &Settings, 
     );
 }
 
+/// A torque-driven problem from its default guess.
+fn torque_driven(
+    problem: &OptimalControlProblem,
+) -> impl Fn(&Settings) -> Result<OcpSolution, String> + '_ {
+    let guess = default_guess(problem);
+    move |s| solve_from(problem, &guess, s, &mut |_| true).map_err(|e| e.to_string())
+}
+
+/// A muscle-driven problem from its default start.
+fn muscle_driven(
+    problem: &MuscleDrivenProblem,
+) -> impl Fn(&Settings) -> Result<OcpSolution, String> + '_ {
+    move |s| {
+        solve_muscle_driven(problem, None, s, &mut |_| true)
+            .map(|m| m.solution)
+            .map_err(|e| e.to_string())
+    }
+}
+
 fn main() {
-    let (ns, repeat, hand_max) = args();
+    let Args {
+        ns,
+        repeat,
+        hand_max,
+        muscle_max,
+    } = args();
     let mumps = SolveOptions::default().settings;
-    let scenarios: Vec<(&str, dmocc::scenario::Scenario)> = [
-        ("five_finger_hand", "scenarios/five_finger_hand.toml"),
-        ("muscle_finger", "scenarios/index_finger_muscles.toml"),
-    ]
-    .into_iter()
-    .map(|(name, file)| (name, dmocc::scenario::load(Path::new(file)).expect("loads")))
-    .collect();
+    let hand = dmocc::scenario::load(Path::new("scenarios/five_finger_hand.toml")).expect("loads");
     println!(
         "{:<20} {:>5} | {:>26} {:>5} {:>9} | {:>26} {:>5} {:>9} | {:>6} {:>8}",
         "problem",
@@ -130,19 +175,26 @@ fn main() {
     for &n in &ns {
         for c in PAPER_CRITERIA {
             let problem = index_finger_problem(c, n).expect("a criterion");
-            row(c, n, &problem, &mumps, repeat);
+            row(c, n, &torque_driven(&problem), &mumps, repeat);
         }
-        for (name, s) in &scenarios {
-            if *name == "five_finger_hand" && n > hand_max {
-                continue;
-            }
-            let mut p = s.problem.clone();
+        if n <= hand_max {
+            let mut p = hand.problem.clone();
             p.intervals = n;
             let settings = Settings {
                 linear_solver: None,
-                ..s.options.settings.clone()
+                ..hand.options.settings.clone()
             };
-            row(name, n, &p, &settings, repeat);
+            row("five_finger_hand", n, &torque_driven(&p), &settings, repeat);
+        }
+        for (name, q) in [
+            ("min_excitation", MuscleQuantity::Excitation),
+            ("min_activation", MuscleQuantity::Activation),
+        ] {
+            if n > muscle_max {
+                continue;
+            }
+            let p = index_finger_muscle_problem(q, n);
+            row(name, n, &muscle_driven(&p), &mumps, repeat);
         }
     }
 }

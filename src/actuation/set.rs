@@ -168,8 +168,7 @@ impl MuscleSet {
         dt: f64,
     ) -> (Vec<f64>, DMatrix<f64>) {
         let v = self.variables(m);
-        let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
-        let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+        let (mid, du) = midpoint(u0, u1, dt);
         let (q, jac) = super::interval_derivatives::jacobian_at_midpoint(
             &self.muscles[m],
             &v.crossed,
@@ -229,8 +228,7 @@ impl MuscleSet {
         lambda: &[f64],
     ) -> DMatrix<f64> {
         let v = self.variables(m);
-        let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
-        let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+        let (mid, du) = midpoint(u0, u1, dt);
         let h = super::interval_derivatives::hessian_at_midpoint(
             &self.muscles[m],
             &v.crossed,
@@ -284,8 +282,7 @@ impl MuscleSet {
         a1: f64,
         dt: f64,
     ) -> MidpointState {
-        let mid: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
-        let du: Vec<f64> = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+        let (mid, du) = midpoint(u0, u1, dt);
         let (force, fibre) = self.muscles[m].state(&mid, &du, 0.5 * (a0 + a1));
         MidpointState { force, fibre }
     }
@@ -310,4 +307,11 @@ impl MuscleSet {
         }
         q
     }
+}
+
+/// The midpoint u_{n+1/2} = (u_n + u_{n+1})/2 and the rate (u_{n+1} - u_n)/dt.
+fn midpoint(u0: &[f64], u1: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+    let mid = u0.iter().zip(u1).map(|(a, b)| 0.5 * (a + b)).collect();
+    let du = u0.iter().zip(u1).map(|(a, b)| (b - a) / dt).collect();
+    (mid, du)
 }

@@ -56,9 +56,18 @@ fn local_variables(term: &ReducedTerm, n: usize, d: usize) -> (Vec<Var>, usize) 
     (vars, own)
 }
 
+/// `x` copied into `out`, in out's storage when the shapes agree.
+fn copy_into(x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    if out.shape() == x.shape() {
+        out.copy_from(x);
+    } else {
+        *out = x.clone();
+    }
+}
+
 /// diag(m) x written into `out` (resized to x's shape).
 fn scale_rows_into(m: &DVector<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-    out.clone_from(x);
+    copy_into(x, out);
     for (mut row, &mi) in out.row_iter_mut().zip(m.iter()) {
         row *= mi;
     }
@@ -162,7 +171,7 @@ impl HessianWork {
     fn node(&mut self, ctx: &Context, it: &Iterate, n: usize, l: &Local) {
         let d = l.w.len();
         let nv = l.vars.len();
-        self.v.clone_from(&l.dpi);
+        copy_into(&l.dpi, &mut self.v);
         for a in 0..d {
             for i in 0..d {
                 self.v[(i, l.own + a)] -= l.dmr_w[(i, a)];
