@@ -384,3 +384,44 @@ fn another_transcription_is_refused_with_the_field_and_the_fix() {
         assert!(!out_dir.exists(), "{kind}: nothing is written");
     }
 }
+
+/// A timings.json that cannot be written (a directory in its place) ends the run with
+/// exit 9 and its message, after the solve's solution.json and trajectory.csv are written:
+/// on a torque-driven and on the muscle-driven scenario, and no temporary file is left.
+#[test]
+fn a_failed_timings_write_keeps_the_solution() {
+    for (scenario, criterion, n) in [
+        ("two_link_arm", "min_effort", "12"),
+        ("index_finger_muscles", "min_activation", "6"),
+    ] {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("cli_write_nlp_timings_blocked_{scenario}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("timings.json")).unwrap();
+        let out = Command::new(EXE)
+            .arg("solve")
+            .arg(format!(
+                "{}/scenarios/{scenario}.toml",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .args(["--criterion", criterion, "--intervals", n, "--starts", "1"])
+            .args(["--jobs", "1", "--write-timings", "--quiet", "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(9), "{scenario}: {stderr}");
+        assert!(stderr.contains("timings.json"), "{scenario}: {stderr}");
+        let sol: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("solution.json")).unwrap())
+                .unwrap();
+        assert_eq!(sol["status"], "Solve_Succeeded", "{scenario}");
+        assert!(dir.join("trajectory.csv").is_file(), "{scenario}");
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "{scenario}: {leftovers:?}");
+    }
+}

@@ -244,16 +244,20 @@ pub fn solve(
     install_interrupt_handler();
     match solve_and_write(s, p, &dir, &name, quiet) {
         Ok((sol, _)) => {
-            if files.timings {
-                if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol.solution) {
-                    say_err!("error: {e}");
-                    return code;
-                }
-            }
             summary(&name, &sol);
             say!("  wrote {}/solution.json and trajectory.csv", dir.display());
             evaluation_error(&s.file, &sol);
-            status_code(sol.solution.status)
+            let timings = super::peer_nlp::Timings::of(&sol.solution);
+            match files.timings {
+                true => match super::peer_nlp::write_timings(&dir, &timings) {
+                    Ok(()) => status_code(sol.solution.status),
+                    Err((code, e)) => {
+                        say_err!("error: {e}");
+                        code
+                    }
+                },
+                false => status_code(sol.solution.status),
+            }
         }
         Err((code, e)) => {
             say_err!("error: {e}");

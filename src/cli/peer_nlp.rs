@@ -175,13 +175,35 @@ fn write_json(dir: &Path, name: &str, value: &Value) -> Result<(), (u8, String)>
         .map_err(|e| (exit::OTHER, e.to_string()))
 }
 
+/// What DIR/timings.json holds: the solve's wall time (all starts and re-solves, not a
+/// `--refine`) and its callbacks' counts and times, taken before the solution is written.
+#[derive(Clone, Copy, Debug)]
+pub struct Timings {
+    /// The solve's wall time [s].
+    pub solve_seconds: f64,
+    /// The callbacks' counts and times.
+    pub callbacks: ipopt::CallbackTimes,
+}
+
+impl Timings {
+    /// The timings of `sol`.
+    pub fn of(sol: &dmocc::ocp::solve::OcpSolution) -> Self {
+        Timings {
+            solve_seconds: sol.solve_seconds,
+            callbacks: sol.callback_times,
+        }
+    }
+}
+
 /// Writes DIR/timings.json: the solve's wall time (all starts and re-solves) and the count
 /// and time of each NLP callback (objective, gradient, constraints, Jacobian, Hessian).
-pub fn write_timings(dir: &Path, sol: &dmocc::ocp::solve::OcpSolution) -> Result<(), (u8, String)> {
-    let t = &sol.callback_times;
+/// The callers write it after the solution, so that a failure here (exit 9) never costs
+/// the solution file.
+pub fn write_timings(dir: &Path, timings: &Timings) -> Result<(), (u8, String)> {
+    let t = &timings.callbacks;
     let one = |c: &ipopt::CallbackTime| json!([c.count, c.total.as_secs_f64()]);
     let value = json!({
-        "solve_seconds": sol.solve_seconds,
+        "solve_seconds": timings.solve_seconds,
         "callback_seconds": t.total().as_secs_f64(),
         "callbacks": {
             "f": one(&t.f),

@@ -168,12 +168,9 @@ pub fn run(a: SolveArgs) -> u8 {
             return code;
         }
     };
-    if a.write_timings {
-        if let Err((code, e)) = super::peer_nlp::write_timings(&dir, &sol) {
-            say_err!("error: {e}");
-            return code;
-        }
-    }
+    let timings = a
+        .write_timings
+        .then(|| (dir.clone(), super::peer_nlp::Timings::of(&sol)));
     let (s, sol, levels) = match a.refine {
         None => (s, sol, None),
         Some(rel_tol) => {
@@ -239,6 +236,11 @@ pub fn run(a: SolveArgs) -> u8 {
         say_err!("warning: {name}: {w}");
     }
     say!("  wrote {}/solution.json and trajectory.csv", dir.display());
+    let timings_failed =
+        timings.and_then(|(dir, t)| super::peer_nlp::write_timings(&dir, &t).err());
+    if let Some((_, e)) = &timings_failed {
+        say_err!("error: {e}");
+    }
     if let Some(e) = &sol.error {
         say_err!(
             "error: {}: evaluation failed: {e}; wrote the last point evaluated",
@@ -252,7 +254,10 @@ pub fn run(a: SolveArgs) -> u8 {
         );
         return exit::INTERRUPTED;
     }
-    status_code(sol.status)
+    match timings_failed {
+        Some((code, _)) => code,
+        None => status_code(sol.status),
+    }
 }
 
 /// The multi-start: in this process (`--jobs 1`, or a single start), else by worker
